@@ -1,0 +1,43 @@
+# The two commands of the README: `make run` and `make test`. Everything they need is built
+# here from scratch: a virtual environment, the Rust core (maturin) and the Python package.
+
+VENV    := .venv
+PY      := $(VENV)/bin/python
+BUILT   := $(VENV)/.dav-built
+SOURCES := Cargo.toml pyproject.toml $(shell find crates -name '*.rs' -o -name 'Cargo.toml')
+
+.PHONY: install run test test-rust test-python lint bench clean
+
+install: $(BUILT)
+
+$(PY):
+	python3 -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip "maturin>=1.7,<2"
+
+$(BUILT): $(PY) $(SOURCES)
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --extras dev,bench
+	touch $@
+
+run: $(BUILT)
+	$(VENV)/bin/dav experiment ihdr-cross --quick
+
+test: test-rust test-python
+
+test-rust:
+	cargo test --release -p dav-core
+
+test-python: $(BUILT)
+	OPENBLAS_NUM_THREADS=1 $(VENV)/bin/pytest
+
+lint: $(BUILT)
+	cargo fmt --all --check
+	cargo clippy --release --all-targets -- -D warnings
+	$(VENV)/bin/ruff check python tests bench
+	$(VENV)/bin/ruff format --check python tests bench
+
+bench: $(BUILT)
+	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 $(PY) bench/ihdr_cross.py
+	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 $(PY) bench/ccipca.py
+
+clean:
+	rm -rf $(VENV) target results

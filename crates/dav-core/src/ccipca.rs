@@ -1,0 +1,94 @@
+//! CCIPCA: candid covariance-free incremental PCA (thesis 3.5.2, Fig. 3.11, eq. 3.9).
+
+use serde::{Deserialize, Serialize};
+
+use crate::amnesic::{Amnesic, AmnesicMean};
+use crate::linalg::{axpy, dot};
+
+/// Incremental estimate of the k dominant eigenvectors of a stream's covariance.
+///
+/// The thesis assumes zero-mean data; here the stream is centred by an amnesic mean updated
+/// before each sample, and the eigenvector estimates start with the second sample (the first
+/// one's deviation from its own mean is zero). v_i(n) tends to lambda_i e_i.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Ccipca {
+    pub dim: usize,
+    pub k: usize,
+    pub schedule: Amnesic,
+    pub mean: AmnesicMean,
+    /// k rows of length dim: the unnormalised v_i of eq. 3.9.
+    pub v: Vec<f64>,
+    /// Number of samples that updated the eigenvector estimates.
+    pub n: u64,
+}
+
+impl Ccipca {
+    pub fn new(dim: usize, k: usize, schedule: Amnesic) -> Self {
+        Ccipca { dim, k, schedule, mean: AmnesicMean::new(dim), v: vec![0.0; k * dim], n: 0 }
+    }
+
+    /// One sample through Fig. 3.11 (eq. 3.9 for v_i, eq. 3.7 for the residual u_{i+1}).
+    pub fn update(&mut self, x: &[f64], scratch: &mut Vec<f64>) {
+        self.mean.update(x, &self.schedule);
+        if self.mean.n == 1 {
+            return;
+        }
+        scratch.clear();
+        scratch.extend(x.iter().zip(&self.mean.mean).map(|(a, m)| a - m));
+        let u = scratch;
+        self.n += 1;
+        let n = self.n;
+        let (w_old, w_new) = self.schedule.weights(n);
+        let active = self.k.min(n as usize);
+        for i in 0..active {
+            let vi = &mut self.v[i * self.dim..(i + 1) * self.dim];
+            let mut norm = dot(vi, vi).sqrt();
+            if i + 1 == n as usize || norm == 0.0 {
+                // Step 2.1: v_i(n-1) = u_i(n), then step 2.2 updates it like any other.
+                vi.copy_from_slice(u);
+                norm = dot(vi, vi).sqrt();
+                if norm == 0.0 {
+                    continue;
+                }
+            }
+            // Eq. 3.9: v_i(n) = w_old v_i(n-1) + w_new (u_i . v_i / |v_i|) u_i.
+            let proj = dot(u, vi) / norm;
+            vi.iter_mut().for_each(|e| *e *= w_old);
+            axpy(w_new * proj, u, vi);
+            // Eq. 3.7: u_{i+1} = u_i - (u_i . v_i/|v_i|) v_i/|v_i|.
+            let nv2 = dot(vi, vi);
+            if nv2 > 0.0 {
+                let c = dot(u, vi) / nv2;
+                axpy(-c, vi, u);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+
+    #[test]
+    fn finds_the_axes_of_an_axis_aligned_gaussian() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        let sd = [3.0, 2.0, 1.0, 0.3, 0.2];
+        let normal = Normal::new(0.0, 1.0).unwrap();
+        let mut pca = Ccipca::new(5, 3, Amnesic::default());
+        let mut scratch = Vec::new();
+        for _ in 0..20_000 {
+            let x: Vec<f64> =
+                sd.iter().enumerate().map(|(j, s)| 5.0 + j as f64 + s * normal.sample(&mut rng)).collect();
+            pca.update(&x, &mut scratch);
+        }
+        for i in 0..3 {
+            let v = &pca.v[i * 5..(i + 1) * 5];
+            let norm = dot(v, v).sqrt();
+            assert!((v[i].abs() / norm) > 0.99, "component {i}: {v:?}");
+            let lambda = sd[i] * sd[i];
+            assert!((norm - lambda).abs() < 0.1 * lambda, "eigenvalue {i}: {norm} vs {lambda}");
+        }
+    }
+}

@@ -1,0 +1,230 @@
+//! A leaf's prototype set P_c and its estimators (Procedure 2, eqs. A.5, A.6).
+
+use serde::{Deserialize, Serialize};
+
+use crate::amnesic::Amnesic;
+use crate::linalg::{backward_solve, cholesky, dist2, forward_solve};
+
+/// The settings of the local regression (see `IhdrParams`).
+#[derive(Clone, Copy, Debug)]
+pub struct LwrFit {
+    pub neighbours: usize,
+    pub h_t: f64,
+    pub ridge: f64,
+}
+
+/// Prototypes stored flat: x (dim_x each), y (dim_y each), u = their projection on the parent's
+/// discriminant subspace (dim_u each; empty at the root, which has no parent), and the number of
+/// samples each one averages (incremental vector quantisation).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Prototypes {
+    pub dim_x: usize,
+    pub dim_y: usize,
+    pub dim_u: usize,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub u: Vec<f64>,
+    pub count: Vec<u64>,
+}
+
+impl Prototypes {
+    pub fn new(dim_x: usize, dim_y: usize, dim_u: usize) -> Self {
+        Prototypes { dim_x, dim_y, dim_u, ..Default::default() }
+    }
+
+    pub fn len(&self) -> usize {
+        self.count.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.count.is_empty()
+    }
+
+    pub fn x(&self, i: usize) -> &[f64] {
+        &self.x[i * self.dim_x..(i + 1) * self.dim_x]
+    }
+
+    pub fn y(&self, i: usize) -> &[f64] {
+        &self.y[i * self.dim_y..(i + 1) * self.dim_y]
+    }
+
+    pub fn u(&self, i: usize) -> &[f64] {
+        &self.u[i * self.dim_u..(i + 1) * self.dim_u]
+    }
+
+    pub fn push(&mut self, x: &[f64], y: &[f64], u: &[f64], count: u64) {
+        self.x.extend_from_slice(x);
+        self.y.extend_from_slice(y);
+        self.u.extend_from_slice(u);
+        self.count.push(count);
+    }
+
+    /// Squared distance of prototype i to a query: in the subspace where there is one, in the
+    /// input space at the root.
+    #[inline]
+    pub fn dist2_to(&self, i: usize, x: &[f64], u: &[f64]) -> f64 {
+        if self.dim_u > 0 {
+            dist2(self.u(i), u)
+        } else {
+            dist2(self.x(i), x)
+        }
+    }
+
+    /// (index, squared distance) of the nearest prototype.
+    pub fn nearest(&self, x: &[f64], u: &[f64]) -> Option<(usize, f64)> {
+        (0..self.len())
+            .map(|i| (i, self.dist2_to(i, x, u)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+
+    /// Amnesic update of prototype i towards (x, y, u) (eq. A.3 applied to a prototype).
+    pub fn merge(&mut self, i: usize, x: &[f64], y: &[f64], u: &[f64], schedule: &Amnesic) {
+        self.count[i] += 1;
+        let (a, b) = schedule.weights(self.count[i]);
+        let blend = |dst: &mut [f64], src: &[f64]| {
+            for (d, s) in dst.iter_mut().zip(src) {
+                *d = a * *d + b * s;
+            }
+        };
+        let (dx, dy, du) = (self.dim_x, self.dim_y, self.dim_u);
+        blend(&mut self.x[i * dx..(i + 1) * dx], x);
+        blend(&mut self.y[i * dy..(i + 1) * dy], y);
+        blend(&mut self.u[i * du..(i + 1) * du], u);
+    }
+
+    /// Eq. A.5: the output of the nearest prototype.
+    pub fn predict_nearest(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        if let Some((m, _)) = self.nearest(x, u) {
+            out.copy_from_slice(self.y(m));
+        }
+    }
+
+    /// Eq. A.6, made affine and ridge-regularised, over the `fit.neighbours` prototypes of
+    /// `sets` (a leaf and its sibling leaves: they share the parent's subspace) nearest to the
+    /// query: minimise
+    /// sum_j w_j |y_j - b0 - B (u_j - u)|^2 + lambda |B|^2 with w_j = n_j exp(-d_j / h),
+    /// h = h_t * mean_j d_j, lambda = ridge * sum_j w_j * h^2; the estimate is b0.
+    ///
+    /// Centring the regressors at the query makes the estimate the intercept, keeps the normal
+    /// equations well scaled, and leaves the intercept unpenalised. The plain form of A.6 has
+    /// no intercept (a leaf's data rarely passes through the parent's centre) and is singular
+    /// whenever the leaf's prototypes do not span the subspace, hence both changes.
+    /// Returns false (out untouched) when the system is singular.
+    pub fn predict_lwr(sets: &[&Prototypes], u: &[f64], fit: &LwrFit, out: &mut [f64]) -> bool {
+        let k = u.len();
+        let dim_y = out.len();
+        let p = k + 1;
+        let total_len: usize = sets.iter().map(|s| s.len()).sum();
+        let mut items: Vec<(u32, u32, f64)> = Vec::with_capacity(total_len);
+        for (si, s) in sets.iter().enumerate() {
+            items.extend((0..s.len()).map(|i| (si as u32, i as u32, dist2(s.u(i), u))));
+        }
+        if items.len() > fit.neighbours {
+            items.select_nth_unstable_by(fit.neighbours - 1, |a, b| a.2.total_cmp(&b.2));
+            items.truncate(fit.neighbours);
+        }
+        items.iter_mut().for_each(|t| t.2 = t.2.sqrt());
+        let mean_d = items.iter().map(|t| t.2).sum::<f64>() / items.len() as f64;
+        if mean_d == 0.0 {
+            // Every prototype sits at the query: the leaf's mean output is the estimate.
+            return sets[0].weighted_mean(&vec![1.0; sets[0].len()], out);
+        }
+        let h = fit.h_t * mean_d;
+        let mut zz = vec![0.0; p * p];
+        let mut zy = vec![0.0; p * dim_y];
+        let mut z = vec![0.0; p];
+        let mut total = 0.0;
+        for &(si, i, d) in &items {
+            let (s, i) = (sets[si as usize], i as usize);
+            let wi = s.count[i] as f64 * (-d / h).exp();
+            total += wi;
+            for (j, zj) in z.iter_mut().take(k).enumerate() {
+                *zj = s.u(i)[j] - u[j];
+            }
+            z[k] = 1.0;
+            for r in 0..p {
+                let wz = wi * z[r];
+                for c in 0..=r {
+                    zz[r * p + c] += wz * z[c];
+                }
+                for (o, yo) in s.y(i).iter().enumerate() {
+                    zy[r * dim_y + o] += wz * yo;
+                }
+            }
+        }
+        let lambda = fit.ridge * total * h * h;
+        for r in 0..p {
+            for c in 0..r {
+                zz[c * p + r] = zz[r * p + c];
+            }
+        }
+        for r in 0..k {
+            zz[r * p + r] += lambda;
+        }
+        let Some(l) = cholesky(&zz, p) else {
+            return false;
+        };
+        let mut col = vec![0.0; p];
+        for o in 0..dim_y {
+            for r in 0..p {
+                col[r] = zy[r * dim_y + o];
+            }
+            forward_solve(&l, p, &mut col);
+            backward_solve(&l, p, &mut col);
+            out[o] = col[k];
+        }
+        out.iter().all(|v| v.is_finite())
+    }
+
+    fn weighted_mean(&self, w: &[f64], out: &mut [f64]) -> bool {
+        out.iter_mut().for_each(|o| *o = 0.0);
+        let mut total = 0.0;
+        for (i, wi) in w.iter().enumerate() {
+            let wi = wi * self.count[i] as f64;
+            total += wi;
+            for (o, yo) in out.iter_mut().zip(self.y(i)) {
+                *o += wi * yo;
+            }
+        }
+        out.iter_mut().for_each(|o| *o /= total);
+        total > 0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lwr_reproduces_an_affine_function_exactly() {
+        // y = 3 + 2 u0 - u1: an affine fit must return it at any query, whatever the weights.
+        let mut p = Prototypes::new(2, 1, 2);
+        for i in 0..12 {
+            let u = [(i as f64 * 0.37).sin(), (i as f64 * 0.91).cos()];
+            p.push(&u, &[3.0 + 2.0 * u[0] - u[1]], &u, 1 + i % 3);
+        }
+        let q = [0.2, -0.4];
+        let mut out = [0.0];
+        let fit = LwrFit { neighbours: 8, h_t: 0.5, ridge: 0.0 };
+        assert!(Prototypes::predict_lwr(&[&p], &q, &fit, &mut out));
+        assert!((out[0] - (3.0 + 0.4 + 0.4)).abs() < 1e-10, "{out:?}");
+    }
+
+    #[test]
+    fn merge_is_a_running_mean_for_the_first_samples() {
+        let mut p = Prototypes::new(1, 1, 1);
+        p.push(&[1.0], &[10.0], &[1.0], 1);
+        p.merge(0, &[3.0], &[20.0], &[3.0], &Amnesic::default());
+        assert_eq!((p.x(0)[0], p.y(0)[0], p.count[0]), (2.0, 15.0, 2));
+    }
+
+    #[test]
+    fn nearest_uses_the_subspace_when_there_is_one() {
+        let mut p = Prototypes::new(2, 1, 1);
+        p.push(&[0.0, 0.0], &[1.0], &[5.0], 1);
+        p.push(&[9.0, 9.0], &[2.0], &[0.0], 1);
+        let mut out = [0.0];
+        p.predict_nearest(&[0.0, 0.0], &[0.1], &mut out);
+        assert_eq!(out[0], 2.0);
+    }
+}

@@ -1,0 +1,378 @@
+//! IHDR: incremental hierarchical discriminant regression (thesis 3.5.3, appendix A).
+//!
+//! `Tree::add_pattern` is Procedure 1, `Tree::predict` Procedure 2, `Tree::select_leaf`
+//! Procedure 3. Where the appendix is silent or where this code deviates, it says so:
+//!
+//! * Cluster creation (left open by appendix A): as in Hwang & Weng's IHDR, a sample founds a
+//!   new cluster of its leaf while the leaf has fewer than q clusters and the sample lies
+//!   farther than `new_cluster_distance` (eq. A.1 units) from all of them; otherwise it updates
+//!   the nearest (A.3).
+//! * sigma_x and sigma_y of eq. A.1 are the root-mean-square distances of x and y to their
+//!   amnesic means over the whole stream.
+//! * Step 6-7 (subspace, Gamma, W) are computed when a leaf spawns, see `Split::from_leaf`.
+//! * A spawn's children are the clusters that receive at least one prototype; a spawn that
+//!   would send every prototype to one child is put off by n_f / 2 samples.
+//! * A child's clusters start from its prototypes, replayed in arrival order.
+//! * Prototypes carry their projection on the parent's subspace, computed once (the parent is
+//!   frozen), so retrieval projects only the query.
+//! * Incremental vector quantisation (thesis 4.3.1) merges a sample into its nearest prototype
+//!   when closer than `vq_radius * sigma_x`; leaves answer with an affine, ridge-regularised
+//!   LWR (`Prototypes::predict_lwr`) and by nearest neighbour below N_q prototypes (the
+//!   printed "|P'_c| = N_q" of step 5 read as "<"). The root, having no parent subspace,
+//!   answers by nearest neighbour in the input space until it spawns.
+
+mod leaf;
+mod params;
+mod split;
+
+pub use leaf::{LwrFit, Prototypes};
+pub use params::{IhdrParams, LeafModel};
+pub use split::{Cluster, Split};
+
+use serde::{Deserialize, Serialize};
+
+use crate::amnesic::{AmnesicMean, AmnesicScalar};
+use crate::linalg::dist2;
+use crate::Error;
+use split::{nearest_cluster, Scales};
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub enum Kind {
+    Leaf { protos: Prototypes, retry_at: usize },
+    Internal { split: Split, children: Vec<usize> },
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Node {
+    pub clusters: Vec<Cluster>,
+    pub kind: Kind,
+    pub depth: usize,
+}
+
+/// One primed context: a stored prototype of the matched leaf (thesis eq. 3.2).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Primed {
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub distance: f64,
+    pub count: u64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TreeStats {
+    pub depth: usize,
+    pub nodes: usize,
+    pub leaves: usize,
+    pub prototypes: usize,
+    pub samples: u64,
+    pub bytes: usize,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Tree {
+    pub params: IhdrParams,
+    pub dim_x: usize,
+    pub dim_y: usize,
+    pub nodes: Vec<Node>,
+    mean_x: AmnesicMean,
+    mean_y: AmnesicMean,
+    spread_x: AmnesicScalar,
+    spread_y: AmnesicScalar,
+    samples: u64,
+}
+
+/// The leaf a query reaches, with the query's projection on that leaf's parent subspace.
+struct Reached {
+    leaf: usize,
+    parent: Option<usize>,
+    u: Vec<f64>,
+}
+
+impl Tree {
+    pub fn new(dim_x: usize, dim_y: usize, params: IhdrParams) -> Result<Self, Error> {
+        params.validate()?;
+        if dim_x == 0 || dim_y == 0 {
+            return Err(Error::InvalidParameter(format!(
+                "input and output dimensions must be positive, got {dim_x} and {dim_y}"
+            )));
+        }
+        let root = Node {
+            clusters: Vec::new(),
+            kind: Kind::Leaf { protos: Prototypes::new(dim_x, dim_y, 0), retry_at: 0 },
+            depth: 0,
+        };
+        Ok(Tree {
+            params,
+            dim_x,
+            dim_y,
+            nodes: vec![root],
+            mean_x: AmnesicMean::new(dim_x),
+            mean_y: AmnesicMean::new(dim_y),
+            spread_x: AmnesicScalar::default(),
+            spread_y: AmnesicScalar::default(),
+            samples: 0,
+        })
+    }
+
+    pub fn samples(&self) -> u64 {
+        self.samples
+    }
+
+    fn check(&self, what: &str, v: &[f64], dim: usize) -> Result<(), Error> {
+        if v.len() != dim {
+            return Err(Error::Shape(format!("{what} has {} values, expected {dim}", v.len())));
+        }
+        if let Some(i) = v.iter().position(|e| !e.is_finite()) {
+            return Err(Error::NonFinite(format!("{what}[{i}] = {}", v[i])));
+        }
+        Ok(())
+    }
+
+    fn scales(&self) -> Scales {
+        let floor = |s: f64| if s > 0.0 { s } else { 1.0 };
+        Scales {
+            w_x: self.params.w_x,
+            sigma_x: floor(self.spread_x.value.sqrt()),
+            sigma_y: floor(self.spread_y.value.sqrt()),
+        }
+    }
+
+    /// Procedure 3: descend by the discriminants l_i to a leaf.
+    fn select_leaf(&self, x: &[f64]) -> Reached {
+        let mut id = 0;
+        let mut parent = None;
+        let mut u = Vec::new();
+        let mut scratch = Vec::new();
+        while let Kind::Internal { split, children } = &self.nodes[id].kind {
+            split.project(x, &mut u);
+            parent = Some(id);
+            id = children[split.choose(&u, &mut scratch)];
+        }
+        Reached { leaf: id, parent, u }
+    }
+
+    /// Procedure 1 (AddPattern). Bad input is an error and leaves the tree unchanged.
+    pub fn add_pattern(&mut self, x: &[f64], y: &[f64]) -> Result<(), Error> {
+        self.check("x", x, self.dim_x)?;
+        self.check("y", y, self.dim_y)?;
+        self.learn(x, y);
+        Ok(())
+    }
+
+    /// AddPattern for a whole batch, validated as a whole before any of it is learned.
+    pub fn add_patterns(&mut self, xs: &[f64], ys: &[f64]) -> Result<(), Error> {
+        self.add_patterns_checked(xs, ys)?;
+        for (x, y) in xs.chunks(self.dim_x).zip(ys.chunks(self.dim_y)) {
+            self.learn(x, y);
+        }
+        Ok(())
+    }
+
+    fn add_patterns_checked(&self, xs: &[f64], ys: &[f64]) -> Result<(), Error> {
+        let n = xs.len() / self.dim_x;
+        if xs.len() != n * self.dim_x || ys.len() != n * self.dim_y {
+            return Err(Error::Shape(format!(
+                "{} input values (dimension {}) do not pair with {} output values (dimension {})",
+                xs.len(),
+                self.dim_x,
+                ys.len(),
+                self.dim_y
+            )));
+        }
+        for i in 0..n {
+            self.check(&format!("x row {i}"), &xs[i * self.dim_x..(i + 1) * self.dim_x], self.dim_x)?;
+            self.check(&format!("y row {i}"), &ys[i * self.dim_y..(i + 1) * self.dim_y], self.dim_y)?;
+        }
+        Ok(())
+    }
+
+    /// Progressive validation: for each sample, predict it, then learn it (AddPattern), as a
+    /// robot that performs while it learns. Validated as a whole first, like `add_patterns`.
+    pub fn predict_then_learn(&mut self, xs: &[f64], ys: &[f64], out: &mut [f64]) -> Result<(), Error> {
+        self.add_patterns_checked(xs, ys)?;
+        let (dx, dy) = (self.dim_x, self.dim_y);
+        for (i, o) in out.chunks_mut(dy).enumerate() {
+            let (x, y) = (&xs[i * dx..(i + 1) * dx], &ys[i * dy..(i + 1) * dy]);
+            self.predict_unchecked(x, o);
+            self.learn(x, y);
+        }
+        Ok(())
+    }
+
+    fn learn(&mut self, x: &[f64], y: &[f64]) {
+        let sched = self.params.amnesic;
+        self.samples += 1;
+        self.mean_x.update(x, &sched);
+        self.mean_y.update(y, &sched);
+        self.spread_x.update(dist2(x, &self.mean_x.mean), &sched);
+        self.spread_y.update(dist2(y, &self.mean_y.mean), &sched);
+        let scales = self.scales();
+        let Reached { leaf, u, .. } = self.select_leaf(x);
+        let p = &self.params;
+        let node = &mut self.nodes[leaf];
+        // Steps 3-4: the nearest cluster, or a new one (see module docs).
+        match nearest_cluster(&node.clusters, x, y, scales) {
+            Some((m, dist)) if node.clusters.len() >= p.q || dist <= p.new_cluster_distance => {
+                node.clusters[m].update(x, y, &sched)
+            }
+            _ => node.clusters.push(Cluster { x: x.to_vec(), y: y.to_vec(), n: 1 }),
+        }
+        // Step 2 with incremental vector quantisation.
+        let Kind::Leaf { protos, retry_at } = &mut node.kind else { unreachable!() };
+        let radius = p.vq_radius * scales.sigma_x;
+        match protos.nearest(x, &u) {
+            Some((i, d2)) if d2 <= radius * radius => protos.merge(i, x, y, &u, &sched),
+            _ => protos.push(x, y, &u, 1),
+        }
+        // Step 8: spawn.
+        if protos.len() > p.n_f && protos.len() >= *retry_at {
+            self.spawn(leaf, scales);
+        }
+    }
+
+    /// Steps 8-9: the leaf becomes an internal node with one child per populated cluster.
+    fn spawn(&mut self, id: usize, scales: Scales) {
+        let node = &self.nodes[id];
+        let Kind::Leaf { protos, .. } = &node.kind else { return };
+        let put_off = |tree: &mut Tree| {
+            if let Kind::Leaf { protos, retry_at } = &mut tree.nodes[id].kind {
+                *retry_at = protos.len() + tree.params.n_f / 2;
+            }
+        };
+        if node.clusters.len() < 2 {
+            return put_off(self);
+        }
+        let Some(mut split) = Split::from_leaf(&node.clusters, protos, scales, &self.params) else {
+            return put_off(self);
+        };
+        let q = node.clusters.len();
+        let mut groups: Vec<Prototypes> = (0..q).map(|_| Prototypes::new(self.dim_x, self.dim_y, split.k)).collect();
+        let mut u = Vec::new();
+        let mut scratch = Vec::new();
+        for i in 0..protos.len() {
+            split.project(protos.x(i), &mut u);
+            let c = split.choose(&u, &mut scratch);
+            groups[c].push(protos.x(i), protos.y(i), &u, protos.count[i]);
+        }
+        if groups.iter().filter(|g| !g.is_empty()).count() < 2 {
+            return put_off(self);
+        }
+        for i in (0..q).rev() {
+            if groups[i].is_empty() {
+                split.remove_child(i);
+                groups.remove(i);
+            }
+        }
+        let depth = node.depth + 1;
+        let mut children = Vec::with_capacity(groups.len());
+        for g in groups {
+            let mut clusters: Vec<Cluster> = Vec::new();
+            for i in 0..g.len() {
+                match nearest_cluster(&clusters, g.x(i), g.y(i), scales) {
+                    Some((m, dist)) if clusters.len() >= self.params.q || dist <= self.params.new_cluster_distance => {
+                        clusters[m].update(g.x(i), g.y(i), &self.params.amnesic)
+                    }
+                    _ => clusters.push(Cluster { x: g.x(i).to_vec(), y: g.y(i).to_vec(), n: 1 }),
+                }
+            }
+            children.push(self.nodes.len());
+            self.nodes.push(Node { clusters, kind: Kind::Leaf { protos: g, retry_at: 0 }, depth });
+        }
+        self.nodes[id].kind = Kind::Internal { split, children };
+    }
+
+    fn leaf_protos(&self, id: usize) -> &Prototypes {
+        match &self.nodes[id].kind {
+            Kind::Leaf { protos, .. } => protos,
+            Kind::Internal { .. } => unreachable!("select_leaf ends at a leaf"),
+        }
+    }
+
+    /// The leaf's prototypes followed by those of its sibling leaves, all projected on the
+    /// parent's subspace: the data of the local regression.
+    fn neighbourhood(&self, leaf: usize, parent: Option<usize>) -> Vec<&Prototypes> {
+        let mut sets = vec![self.leaf_protos(leaf)];
+        if let Some(Kind::Internal { children, .. }) = parent.map(|p| &self.nodes[p].kind) {
+            for &c in children.iter().filter(|&&c| c != leaf) {
+                if let Kind::Leaf { protos, .. } = &self.nodes[c].kind {
+                    sets.push(protos);
+                }
+            }
+        }
+        sets
+    }
+
+    /// Procedure 2 (Retrieval). An empty tree predicts zeros.
+    pub fn predict(&self, x: &[f64], out: &mut [f64]) -> Result<(), Error> {
+        self.check("x", x, self.dim_x)?;
+        if out.len() != self.dim_y {
+            return Err(Error::Shape(format!("output buffer has {} values, expected {}", out.len(), self.dim_y)));
+        }
+        self.predict_unchecked(x, out);
+        Ok(())
+    }
+
+    fn predict_unchecked(&self, x: &[f64], out: &mut [f64]) {
+        out.iter_mut().for_each(|o| *o = 0.0);
+        let Reached { leaf, parent, u } = self.select_leaf(x);
+        let protos = self.leaf_protos(leaf);
+        let p = &self.params;
+        let lwr = p.leaf_model == LeafModel::Lwr && protos.dim_u > 0 && protos.len() >= p.n_q;
+        if !(lwr && Prototypes::predict_lwr(&self.neighbourhood(leaf, parent), &u, &p.lwr_fit(), out)) {
+            protos.predict_nearest(x, &u, out);
+        }
+    }
+
+    /// The k best-matching prototypes of the leaf x reaches, nearest first (eq. 3.2, R: L -> 2^P).
+    /// Distances are measured where the leaf measures them: in its parent's subspace, or in
+    /// the input space at the root.
+    pub fn retrieve(&self, x: &[f64], k: usize) -> Result<Vec<Primed>, Error> {
+        self.check("x", x, self.dim_x)?;
+        let Reached { leaf, u, .. } = self.select_leaf(x);
+        let protos = self.leaf_protos(leaf);
+        let mut order: Vec<(usize, f64)> = (0..protos.len()).map(|i| (i, protos.dist2_to(i, x, &u))).collect();
+        order.sort_by(|a, b| a.1.total_cmp(&b.1));
+        Ok(order
+            .into_iter()
+            .take(k)
+            .map(|(i, d2)| Primed {
+                x: protos.x(i).to_vec(),
+                y: protos.y(i).to_vec(),
+                distance: d2.sqrt(),
+                count: protos.count[i],
+            })
+            .collect())
+    }
+
+    pub fn stats(&self) -> TreeStats {
+        let f = std::mem::size_of::<f64>();
+        let mut s = TreeStats { depth: 0, nodes: self.nodes.len(), leaves: 0, prototypes: 0, samples: self.samples, bytes: 0 };
+        for n in &self.nodes {
+            s.depth = s.depth.max(n.depth);
+            s.bytes += std::mem::size_of::<Node>() + n.clusters.iter().map(|c| (c.x.len() + c.y.len()) * f).sum::<usize>();
+            match &n.kind {
+                Kind::Leaf { protos, .. } => {
+                    s.leaves += 1;
+                    s.prototypes += protos.len();
+                    s.bytes += (protos.x.capacity() + protos.y.capacity() + protos.u.capacity()) * f
+                        + protos.count.capacity() * 8;
+                }
+                Kind::Internal { split, .. } => {
+                    s.bytes += (split.center.len() + split.basis.len()) * f
+                        + split.chol.iter().chain(&split.means).map(|v| v.len() * f).sum::<usize>();
+                }
+            }
+        }
+        s
+    }
+
+    pub fn to_bytes(&self) -> Result<Vec<u8>, Error> {
+        postcard::to_stdvec(self).map_err(|e| Error::Format(e.to_string()))
+    }
+
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, Error> {
+        let tree: Tree = postcard::from_bytes(bytes).map_err(|e| Error::Format(e.to_string()))?;
+        tree.params.validate()?;
+        Ok(tree)
+    }
+}

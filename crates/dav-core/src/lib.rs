@@ -1,0 +1,23 @@
+//! dav-core: the numerical kernels of Dav, free of any Python.
+//!
+//! * [`amnesic`]: the amnesic averages of thesis eqs. 3.11-3.13.
+//! * [`ccipca`]: candid covariance-free incremental PCA (thesis 3.5.2).
+//! * [`ihdr`]: incremental hierarchical discriminant regression (thesis 3.5.3, appendix A).
+
+pub mod amnesic;
+pub mod ccipca;
+pub mod ihdr;
+pub mod linalg;
+
+/// Every failure a caller can cause; the bindings turn each into a Python `ValueError`.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error("invalid parameter: {0}")]
+    InvalidParameter(String),
+    #[error("wrong shape: {0}")]
+    Shape(String),
+    #[error("not a finite number: {0}")]
+    NonFinite(String),
+    #[error("unreadable data: {0}")]
+    Format(String),
+}

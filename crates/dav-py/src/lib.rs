@@ -1,0 +1,298 @@
+//! The private extension module `dav._core`: thin bindings over dav-core.
+//!
+//! Arrays cross the boundary whole (one call per batch); every core error becomes a
+//! `ValueError`. The public, validated API lives in the Python package `dav.learn`.
+
+use dav_core::amnesic::{Amnesic, AmnesicScatter};
+use dav_core::ccipca::Ccipca;
+use dav_core::ihdr::{IhdrParams, LeafModel, Tree};
+use dav_core::Error;
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyArrayMethods, ToPyArray};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict};
+
+fn err(e: Error) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+fn slice1<'a>(a: &'a PyReadonlyArray1<'_, f64>, what: &str) -> PyResult<&'a [f64]> {
+    a.as_slice().map_err(|_| PyValueError::new_err(format!("{what} must be C-contiguous")))
+}
+
+fn slice2<'a>(a: &'a PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<&'a [f64]> {
+    a.as_slice().map_err(|_| PyValueError::new_err(format!("{what} must be C-contiguous")))
+}
+
+fn schedule(n1: f64, n2: f64, b: f64, d: f64) -> PyResult<Amnesic> {
+    Amnesic::new(n1, n2, b, d).map_err(err)
+}
+
+/// Weights ((n-1-mu)/n, (1+mu)/n) of the n-th sample under the schedule (eq. 3.13).
+#[pyfunction]
+fn amnesic_weights(n: u64, n1: f64, n2: f64, b: f64, d: f64) -> PyResult<(f64, f64)> {
+    if n == 0 {
+        return Err(PyValueError::new_err("sample index n starts at 1"));
+    }
+    Ok(schedule(n1, n2, b, d)?.weights(n))
+}
+
+/// An amnesic mean and scatter matrix (eqs. 3.11, 3.12).
+#[pyclass(module = "dav._core")]
+struct AmnesicStats {
+    inner: AmnesicScatter,
+    schedule: Amnesic,
+}
+
+#[pymethods]
+impl AmnesicStats {
+    #[new]
+    fn new(dim: usize, n1: f64, n2: f64, b: f64, d: f64) -> PyResult<Self> {
+        Ok(AmnesicStats { inner: AmnesicScatter::new(dim), schedule: schedule(n1, n2, b, d)? })
+    }
+
+    fn update_many(&mut self, xs: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
+        for row in slice2(&xs, "X")?.chunks(self.inner.mean.mean.len().max(1)) {
+            self.inner.update(row, &self.schedule);
+        }
+        Ok(())
+    }
+
+    #[getter]
+    fn n(&self) -> u64 {
+        self.inner.mean.n
+    }
+
+    #[getter]
+    fn mean<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.mean.mean.to_pyarray(py)
+    }
+
+    #[getter]
+    fn scatter<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let d = self.inner.mean.mean.len();
+        Ok(self.inner.scatter.to_pyarray(py).reshape([d, d])?)
+    }
+}
+
+/// CCIPCA state (Fig. 3.11).
+#[pyclass(module = "dav._core")]
+struct CcipcaCore {
+    inner: Ccipca,
+    scratch: Vec<f64>,
+}
+
+#[pymethods]
+impl CcipcaCore {
+    #[new]
+    fn new(dim: usize, k: usize, n1: f64, n2: f64, b: f64, d: f64) -> PyResult<Self> {
+        Ok(CcipcaCore { inner: Ccipca::new(dim, k, schedule(n1, n2, b, d)?), scratch: Vec::new() })
+    }
+
+    /// Learns the rows of X (already validated by the Python layer).
+    fn update_many(&mut self, py: Python<'_>, xs: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
+        let data = slice2(&xs, "X")?;
+        let dim = self.inner.dim;
+        let CcipcaCore { inner, scratch } = self;
+        py.detach(|| {
+            for row in data.chunks(dim) {
+                inner.update(row, scratch);
+            }
+        });
+        Ok(())
+    }
+
+    fn update_one(&mut self, x: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+        let x = slice1(&x, "x")?;
+        self.inner.update(x, &mut self.scratch);
+        Ok(())
+    }
+
+    #[getter]
+    fn n(&self) -> u64 {
+        self.inner.mean.n
+    }
+
+    #[getter]
+    fn mean<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.mean.mean.to_pyarray(py)
+    }
+
+    fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        let bytes = postcard::to_stdvec(&self.inner).map_err(|e| err(Error::Format(e.to_string())))?;
+        Ok(PyBytes::new(py, &bytes))
+    }
+
+    #[staticmethod]
+    fn from_bytes(data: &[u8]) -> PyResult<Self> {
+        let inner: Ccipca = postcard::from_bytes(data).map_err(|e| err(Error::Format(e.to_string())))?;
+        Ok(CcipcaCore { inner, scratch: Vec::new() })
+    }
+
+    /// The unnormalised estimates v_i (k x dim), v_i -> lambda_i e_i.
+    #[getter]
+    fn vectors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        Ok(self.inner.v.to_pyarray(py).reshape([self.inner.k, self.inner.dim])?)
+    }
+}
+
+/// An IHDR tree (appendix A).
+#[pyclass(module = "dav._core")]
+struct IhdrCore {
+    tree: Tree,
+}
+
+#[pymethods]
+impl IhdrCore {
+    #[new]
+    #[pyo3(signature = (dim_x, dim_y, q, n_f, w_x, n_s, rho2, new_cluster_distance, vq_radius,
+                        denoise, leaf_model, n_q, lwr_neighbours, h_t, ridge, n1, n2, b, d))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        dim_x: usize,
+        dim_y: usize,
+        q: usize,
+        n_f: usize,
+        w_x: f64,
+        n_s: f64,
+        rho2: Option<f64>,
+        new_cluster_distance: f64,
+        vq_radius: f64,
+        denoise: f64,
+        leaf_model: &str,
+        n_q: usize,
+        lwr_neighbours: usize,
+        h_t: f64,
+        ridge: f64,
+        n1: f64,
+        n2: f64,
+        b: f64,
+        d: f64,
+    ) -> PyResult<Self> {
+        let leaf_model = match leaf_model {
+            "lwr" => LeafModel::Lwr,
+            "nn" => LeafModel::NearestNeighbour,
+            other => return Err(PyValueError::new_err(format!("leaf_model must be 'lwr' or 'nn', got {other:?}"))),
+        };
+        let params = IhdrParams {
+            q,
+            n_f,
+            w_x,
+            n_s,
+            rho2,
+            new_cluster_distance,
+            vq_radius,
+            denoise,
+            leaf_model,
+            n_q,
+            lwr_neighbours,
+            h_t,
+            ridge,
+            amnesic: schedule(n1, n2, b, d)?,
+        };
+        Ok(IhdrCore { tree: Tree::new(dim_x, dim_y, params).map_err(err)? })
+    }
+
+    fn add_patterns(&mut self, py: Python<'_>, xs: PyReadonlyArray2<'_, f64>, ys: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
+        let (xs, ys) = (slice2(&xs, "X")?, slice2(&ys, "y")?);
+        let tree = &mut self.tree;
+        py.detach(|| tree.add_patterns(xs, ys)).map_err(err)
+    }
+
+    /// Predictions made for each row before it is learned (progressive validation).
+    fn predict_then_learn<'py>(
+        &mut self,
+        py: Python<'py>,
+        xs: PyReadonlyArray2<'py, f64>,
+        ys: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (xs, ys) = (slice2(&xs, "X")?, slice2(&ys, "y")?);
+        let dy = self.tree.dim_y;
+        let n = ys.len() / dy;
+        let mut out = vec![0.0; n * dy];
+        let tree = &mut self.tree;
+        py.detach(|| tree.predict_then_learn(xs, ys, &mut out)).map_err(err)?;
+        Ok(out.to_pyarray(py).reshape([n, dy])?)
+    }
+
+    fn add_pattern(&mut self, x: PyReadonlyArray1<'_, f64>, y: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+        self.tree.add_pattern(slice1(&x, "x")?, slice1(&y, "y")?).map_err(err)
+    }
+
+    fn predict_many<'py>(&self, py: Python<'py>, xs: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let data = slice2(&xs, "X")?;
+        let (dx, dy) = (self.tree.dim_x, self.tree.dim_y);
+        if data.len() % dx != 0 {
+            return Err(PyValueError::new_err(format!("X rows must have {dx} values")));
+        }
+        let n = data.len() / dx;
+        let mut out = vec![0.0; n * dy];
+        let tree = &self.tree;
+        py.detach(|| {
+            for (row, o) in data.chunks(dx).zip(out.chunks_mut(dy)) {
+                tree.predict(row, o)?;
+            }
+            Ok(())
+        })
+        .map_err(err)?;
+        Ok(out.to_pyarray(py).reshape([n, dy])?)
+    }
+
+    fn predict_one<'py>(&self, py: Python<'py>, x: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let mut out = vec![0.0; self.tree.dim_y];
+        self.tree.predict(slice1(&x, "x")?, &mut out).map_err(err)?;
+        Ok(out.to_pyarray(py))
+    }
+
+    /// The k nearest prototypes of x's leaf: a list of (x, y, distance, count).
+    #[allow(clippy::type_complexity)]
+    fn retrieve<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray1<'py, f64>,
+        k: usize,
+    ) -> PyResult<Vec<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, f64, u64)>> {
+        let primed = self.tree.retrieve(slice1(&x, "x")?, k).map_err(err)?;
+        Ok(primed.into_iter().map(|p| (p.x.to_pyarray(py), p.y.to_pyarray(py), p.distance, p.count)).collect())
+    }
+
+    fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.tree.stats();
+        let d = PyDict::new(py);
+        d.set_item("depth", s.depth)?;
+        d.set_item("nodes", s.nodes)?;
+        d.set_item("leaves", s.leaves)?;
+        d.set_item("prototypes", s.prototypes)?;
+        d.set_item("samples", s.samples)?;
+        d.set_item("bytes", s.bytes)?;
+        Ok(d)
+    }
+
+    #[getter]
+    fn dim_x(&self) -> usize {
+        self.tree.dim_x
+    }
+
+    #[getter]
+    fn dim_y(&self) -> usize {
+        self.tree.dim_y
+    }
+
+    fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        Ok(PyBytes::new(py, &self.tree.to_bytes().map_err(err)?))
+    }
+
+    #[staticmethod]
+    fn from_bytes(data: &[u8]) -> PyResult<Self> {
+        Ok(IhdrCore { tree: Tree::from_bytes(data).map_err(err)? })
+    }
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(amnesic_weights, m)?)?;
+    m.add_class::<AmnesicStats>()?;
+    m.add_class::<CcipcaCore>()?;
+    m.add_class::<IhdrCore>()?;
+    Ok(())
+}

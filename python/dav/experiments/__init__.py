@@ -1,0 +1,12 @@
+"""Every experiment of the dissertation, re-runnable: ``dav experiment NAME``.
+
+Each module holds one experiment as ``run(ctx) -> Report`` (see :mod:`.runner`).
+"""
+
+from dav.experiments import ihdr_cross
+
+EXPERIMENTS = {
+    "ihdr-cross": ihdr_cross.run,
+}
+
+__all__ = ["EXPERIMENTS"]
