@@ -7,8 +7,11 @@ from typing import Annotated
 
 import typer
 
-app = typer.Typer(help="Dav in software: developmental learning and the Dav humanoid platform.",
-                  no_args_is_help=True, add_completion=False)
+app = typer.Typer(
+    help="Dav in software: developmental learning and the Dav humanoid platform.",
+    no_args_is_help=True,
+    add_completion=False,
+)
 
 
 @app.callback()
@@ -36,8 +39,13 @@ def experiment(
             f"unknown experiment {name!r}; known: {', '.join(sorted(EXPERIMENTS))}",
             param_hint="NAME",
         )
-    execute(name, EXPERIMENTS[name], quick=quick, seed=seed,
-            out=out if out is not None else Path("results") / name)
+    execute(
+        name,
+        EXPERIMENTS[name],
+        quick=quick,
+        seed=seed,
+        out=out if out is not None else Path("results") / name,
+    )
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -63,8 +63,10 @@ def loads(data: bytes, kind: str, source: str = "<bytes>") -> tuple[dict[str, An
     def take(n: int, what: str) -> bytes:
         nonlocal pos
         if pos + n > len(data):
-            raise fail(f"file is truncated: {what} needs {n} bytes at offset {pos}, "
-                       f"the file has {len(data)} bytes")
+            raise fail(
+                f"file is truncated: {what} needs {n} bytes at offset {pos}, "
+                f"the file has {len(data)} bytes"
+            )
         chunk = data[pos : pos + n]
         pos += n
         return chunk

@@ -22,7 +22,12 @@ pub struct Amnesic {
 
 impl Default for Amnesic {
     fn default() -> Self {
-        Amnesic { n1: 20.0, n2: 500.0, b: 2.0, d: 10000.0 }
+        Amnesic {
+            n1: 20.0,
+            n2: 500.0,
+            b: 2.0,
+            d: 10000.0,
+        }
     }
 }
 
@@ -40,7 +45,12 @@ impl Amnesic {
 
     /// The plain running mean: mu(n) = 0 for every n.
     pub fn none() -> Self {
-        Amnesic { n1: f64::INFINITY, n2: f64::INFINITY, b: 0.0, d: 1.0 }
+        Amnesic {
+            n1: f64::INFINITY,
+            n2: f64::INFINITY,
+            b: 0.0,
+            d: 1.0,
+        }
     }
 
     /// mu(n) of eq. 3.13, clamped to n - 1 so that no weight turns negative.
@@ -72,7 +82,10 @@ pub struct AmnesicMean {
 
 impl AmnesicMean {
     pub fn new(dim: usize) -> Self {
-        AmnesicMean { mean: vec![0.0; dim], n: 0 }
+        AmnesicMean {
+            mean: vec![0.0; dim],
+            n: 0,
+        }
     }
 
     /// Eq. 3.11: mean(n) = (n-1-mu)/n mean(n-1) + (1+mu)/n x.
@@ -109,7 +122,10 @@ pub struct AmnesicScatter {
 
 impl AmnesicScatter {
     pub fn new(dim: usize) -> Self {
-        AmnesicScatter { mean: AmnesicMean::new(dim), scatter: vec![0.0; dim * dim] }
+        AmnesicScatter {
+            mean: AmnesicMean::new(dim),
+            scatter: vec![0.0; dim * dim],
+        }
     }
 
     /// Eq. 3.12 with the deviation taken from the updated mean, as printed.
@@ -117,7 +133,11 @@ impl AmnesicScatter {
         self.mean.update(x, schedule);
         let (a, b) = schedule.weights(self.mean.n);
         let dim = x.len();
-        let dev: Vec<f64> = x.iter().zip(&self.mean.mean).map(|(xi, m)| xi - m).collect();
+        let dev: Vec<f64> = x
+            .iter()
+            .zip(&self.mean.mean)
+            .map(|(xi, m)| xi - m)
+            .collect();
         for i in 0..dim {
             let row = &mut self.scatter[i * dim..(i + 1) * dim];
             for (s, dj) in row.iter_mut().zip(&dev) {
@@ -191,10 +211,16 @@ mod tests {
         let mean = [0, 1].map(|k| data.iter().map(|x| x[k]).sum::<f64>() / n as f64);
         for r in 0..2 {
             for c in 0..2 {
-                let cov = data.iter().map(|x| (x[r] - mean[r]) * (x[c] - mean[c])).sum::<f64>()
+                let cov = data
+                    .iter()
+                    .map(|x| (x[r] - mean[r]) * (x[c] - mean[c]))
+                    .sum::<f64>()
                     / n as f64;
                 let got = sc.scatter[r * 2 + c];
-                assert!((got - cov).abs() < 2e-3 * cov.abs().max(0.01), "{r}{c}: {got} vs {cov}");
+                assert!(
+                    (got - cov).abs() < 2e-3 * cov.abs().max(0.01),
+                    "{r}{c}: {got} vs {cov}"
+                );
             }
         }
         assert_eq!(sc.scatter[1], sc.scatter[2]);

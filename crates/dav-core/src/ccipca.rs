@@ -24,7 +24,14 @@ pub struct Ccipca {
 
 impl Ccipca {
     pub fn new(dim: usize, k: usize, schedule: Amnesic) -> Self {
-        Ccipca { dim, k, schedule, mean: AmnesicMean::new(dim), v: vec![0.0; k * dim], n: 0 }
+        Ccipca {
+            dim,
+            k,
+            schedule,
+            mean: AmnesicMean::new(dim),
+            v: vec![0.0; k * dim],
+            n: 0,
+        }
     }
 
     /// One sample through Fig. 3.11 (eq. 3.9 for v_i, eq. 3.7 for the residual u_{i+1}).
@@ -79,8 +86,11 @@ mod tests {
         let mut pca = Ccipca::new(5, 3, Amnesic::default());
         let mut scratch = Vec::new();
         for _ in 0..20_000 {
-            let x: Vec<f64> =
-                sd.iter().enumerate().map(|(j, s)| 5.0 + j as f64 + s * normal.sample(&mut rng)).collect();
+            let x: Vec<f64> = sd
+                .iter()
+                .enumerate()
+                .map(|(j, s)| 5.0 + j as f64 + s * normal.sample(&mut rng))
+                .collect();
             pca.update(&x, &mut scratch);
         }
         for i in 0..3 {
@@ -88,7 +98,10 @@ mod tests {
             let norm = dot(v, v).sqrt();
             assert!((v[i].abs() / norm) > 0.99, "component {i}: {v:?}");
             let lambda = sd[i] * sd[i];
-            assert!((norm - lambda).abs() < 0.1 * lambda, "eigenvalue {i}: {norm} vs {lambda}");
+            assert!(
+                (norm - lambda).abs() < 0.1 * lambda,
+                "eigenvalue {i}: {norm} vs {lambda}"
+            );
         }
     }
 }

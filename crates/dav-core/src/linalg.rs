@@ -116,7 +116,11 @@ mod tests {
 
     #[test]
     fn gram_schmidt_is_orthonormal_and_drops_dependent_vectors() {
-        let v = vec![vec![1.0, 1.0, 0.0], vec![2.0, 2.0, 0.0], vec![1.0, 0.0, 1.0]];
+        let v = vec![
+            vec![1.0, 1.0, 0.0],
+            vec![2.0, 2.0, 0.0],
+            vec![1.0, 0.0, 1.0],
+        ];
         let b = gram_schmidt(&v, 1e-9);
         assert_eq!(b.len(), 2);
         for i in 0..2 {

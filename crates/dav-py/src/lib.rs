@@ -7,7 +7,7 @@ use dav_core::amnesic::{Amnesic, AmnesicScatter};
 use dav_core::ccipca::Ccipca;
 use dav_core::ihdr::{IhdrParams, LeafModel, Tree};
 use dav_core::Error;
-use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyArrayMethods, ToPyArray};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, ToPyArray};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
@@ -17,11 +17,13 @@ fn err(e: Error) -> PyErr {
 }
 
 fn slice1<'a>(a: &'a PyReadonlyArray1<'_, f64>, what: &str) -> PyResult<&'a [f64]> {
-    a.as_slice().map_err(|_| PyValueError::new_err(format!("{what} must be C-contiguous")))
+    a.as_slice()
+        .map_err(|_| PyValueError::new_err(format!("{what} must be C-contiguous")))
 }
 
 fn slice2<'a>(a: &'a PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<&'a [f64]> {
-    a.as_slice().map_err(|_| PyValueError::new_err(format!("{what} must be C-contiguous")))
+    a.as_slice()
+        .map_err(|_| PyValueError::new_err(format!("{what} must be C-contiguous")))
 }
 
 fn schedule(n1: f64, n2: f64, b: f64, d: f64) -> PyResult<Amnesic> {
@@ -48,7 +50,10 @@ struct AmnesicStats {
 impl AmnesicStats {
     #[new]
     fn new(dim: usize, n1: f64, n2: f64, b: f64, d: f64) -> PyResult<Self> {
-        Ok(AmnesicStats { inner: AmnesicScatter::new(dim), schedule: schedule(n1, n2, b, d)? })
+        Ok(AmnesicStats {
+            inner: AmnesicScatter::new(dim),
+            schedule: schedule(n1, n2, b, d)?,
+        })
     }
 
     fn update_many(&mut self, xs: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
@@ -71,7 +76,7 @@ impl AmnesicStats {
     #[getter]
     fn scatter<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let d = self.inner.mean.mean.len();
-        Ok(self.inner.scatter.to_pyarray(py).reshape([d, d])?)
+        self.inner.scatter.to_pyarray(py).reshape([d, d])
     }
 }
 
@@ -86,7 +91,10 @@ struct CcipcaCore {
 impl CcipcaCore {
     #[new]
     fn new(dim: usize, k: usize, n1: f64, n2: f64, b: f64, d: f64) -> PyResult<Self> {
-        Ok(CcipcaCore { inner: Ccipca::new(dim, k, schedule(n1, n2, b, d)?), scratch: Vec::new() })
+        Ok(CcipcaCore {
+            inner: Ccipca::new(dim, k, schedule(n1, n2, b, d)?),
+            scratch: Vec::new(),
+        })
     }
 
     /// Learns the rows of X (already validated by the Python layer).
@@ -119,20 +127,28 @@ impl CcipcaCore {
     }
 
     fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
-        let bytes = postcard::to_stdvec(&self.inner).map_err(|e| err(Error::Format(e.to_string())))?;
+        let bytes =
+            postcard::to_stdvec(&self.inner).map_err(|e| err(Error::Format(e.to_string())))?;
         Ok(PyBytes::new(py, &bytes))
     }
 
     #[staticmethod]
     fn from_bytes(data: &[u8]) -> PyResult<Self> {
-        let inner: Ccipca = postcard::from_bytes(data).map_err(|e| err(Error::Format(e.to_string())))?;
-        Ok(CcipcaCore { inner, scratch: Vec::new() })
+        let inner: Ccipca =
+            postcard::from_bytes(data).map_err(|e| err(Error::Format(e.to_string())))?;
+        Ok(CcipcaCore {
+            inner,
+            scratch: Vec::new(),
+        })
     }
 
     /// The unnormalised estimates v_i (k x dim), v_i -> lambda_i e_i.
     #[getter]
     fn vectors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        Ok(self.inner.v.to_pyarray(py).reshape([self.inner.k, self.inner.dim])?)
+        self.inner
+            .v
+            .to_pyarray(py)
+            .reshape([self.inner.k, self.inner.dim])
     }
 }
 
@@ -172,7 +188,11 @@ impl IhdrCore {
         let leaf_model = match leaf_model {
             "lwr" => LeafModel::Lwr,
             "nn" => LeafModel::NearestNeighbour,
-            other => return Err(PyValueError::new_err(format!("leaf_model must be 'lwr' or 'nn', got {other:?}"))),
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "leaf_model must be 'lwr' or 'nn', got {other:?}"
+                )))
+            }
         };
         let params = IhdrParams {
             q,
@@ -190,10 +210,17 @@ impl IhdrCore {
             ridge,
             amnesic: schedule(n1, n2, b, d)?,
         };
-        Ok(IhdrCore { tree: Tree::new(dim_x, dim_y, params).map_err(err)? })
+        Ok(IhdrCore {
+            tree: Tree::new(dim_x, dim_y, params).map_err(err)?,
+        })
     }
 
-    fn add_patterns(&mut self, py: Python<'_>, xs: PyReadonlyArray2<'_, f64>, ys: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
+    fn add_patterns(
+        &mut self,
+        py: Python<'_>,
+        xs: PyReadonlyArray2<'_, f64>,
+        ys: PyReadonlyArray2<'_, f64>,
+    ) -> PyResult<()> {
         let (xs, ys) = (slice2(&xs, "X")?, slice2(&ys, "y")?);
         let tree = &mut self.tree;
         py.detach(|| tree.add_patterns(xs, ys)).map_err(err)
@@ -211,19 +238,32 @@ impl IhdrCore {
         let n = ys.len() / dy;
         let mut out = vec![0.0; n * dy];
         let tree = &mut self.tree;
-        py.detach(|| tree.predict_then_learn(xs, ys, &mut out)).map_err(err)?;
-        Ok(out.to_pyarray(py).reshape([n, dy])?)
+        py.detach(|| tree.predict_then_learn(xs, ys, &mut out))
+            .map_err(err)?;
+        out.to_pyarray(py).reshape([n, dy])
     }
 
-    fn add_pattern(&mut self, x: PyReadonlyArray1<'_, f64>, y: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
-        self.tree.add_pattern(slice1(&x, "x")?, slice1(&y, "y")?).map_err(err)
+    fn add_pattern(
+        &mut self,
+        x: PyReadonlyArray1<'_, f64>,
+        y: PyReadonlyArray1<'_, f64>,
+    ) -> PyResult<()> {
+        self.tree
+            .add_pattern(slice1(&x, "x")?, slice1(&y, "y")?)
+            .map_err(err)
     }
 
-    fn predict_many<'py>(&self, py: Python<'py>, xs: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn predict_many<'py>(
+        &self,
+        py: Python<'py>,
+        xs: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let data = slice2(&xs, "X")?;
         let (dx, dy) = (self.tree.dim_x, self.tree.dim_y);
         if data.len() % dx != 0 {
-            return Err(PyValueError::new_err(format!("X rows must have {dx} values")));
+            return Err(PyValueError::new_err(format!(
+                "X rows must have {dx} values"
+            )));
         }
         let n = data.len() / dx;
         let mut out = vec![0.0; n * dy];
@@ -235,10 +275,14 @@ impl IhdrCore {
             Ok(())
         })
         .map_err(err)?;
-        Ok(out.to_pyarray(py).reshape([n, dy])?)
+        out.to_pyarray(py).reshape([n, dy])
     }
 
-    fn predict_one<'py>(&self, py: Python<'py>, x: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn predict_one<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let mut out = vec![0.0; self.tree.dim_y];
         self.tree.predict(slice1(&x, "x")?, &mut out).map_err(err)?;
         Ok(out.to_pyarray(py))
@@ -251,9 +295,19 @@ impl IhdrCore {
         py: Python<'py>,
         x: PyReadonlyArray1<'py, f64>,
         k: usize,
-    ) -> PyResult<Vec<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, f64, u64)>> {
+    ) -> PyResult<
+        Vec<(
+            Bound<'py, PyArray1<f64>>,
+            Bound<'py, PyArray1<f64>>,
+            f64,
+            u64,
+        )>,
+    > {
         let primed = self.tree.retrieve(slice1(&x, "x")?, k).map_err(err)?;
-        Ok(primed.into_iter().map(|p| (p.x.to_pyarray(py), p.y.to_pyarray(py), p.distance, p.count)).collect())
+        Ok(primed
+            .into_iter()
+            .map(|p| (p.x.to_pyarray(py), p.y.to_pyarray(py), p.distance, p.count))
+            .collect())
     }
 
     fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -284,7 +338,9 @@ impl IhdrCore {
 
     #[staticmethod]
     fn from_bytes(data: &[u8]) -> PyResult<Self> {
-        Ok(IhdrCore { tree: Tree::from_bytes(data).map_err(err)? })
+        Ok(IhdrCore {
+            tree: Tree::from_bytes(data).map_err(err)?,
+        })
     }
 }
 

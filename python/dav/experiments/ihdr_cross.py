@@ -44,10 +44,16 @@ def _plot_curves(ctx: Context, curves: dict) -> list:
         ax_err.loglog(c["samples"], c["nmse"], marker="o", ms=3, label=label)
         ax_time.plot(c["samples"], c["seconds"], marker="o", ms=3, label=label)
     ax_err.axhline(THESIS_NMSE_100K, color="grey", ls="--", lw=1, label="thesis: < 0.03 at 100k")
-    ax_err.set(xlabel="training samples", ylabel="nMSE on the 41 x 41 grid",
-               title="learning curves (Fig. 3.17 a)")
-    ax_time.set(xlabel="training samples", ylabel="cumulative predict + learn time (s)",
-                title="execution time (Fig. 3.17 b)")
+    ax_err.set(
+        xlabel="training samples",
+        ylabel="nMSE on the 41 x 41 grid",
+        title="learning curves (Fig. 3.17 a)",
+    )
+    ax_time.set(
+        xlabel="training samples",
+        ylabel="cumulative predict + learn time (s)",
+        title="execution time (Fig. 3.17 b)",
+    )
     for ax in (ax_err, ax_time):
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)
@@ -59,8 +65,14 @@ def _plot_surfaces(ctx: Context, yg, surfaces: dict) -> list:
     fig, axes = figure(ncols=1 + len(surfaces), width=4.0, height=3.6)
     panels = {"true function": yg, **surfaces}
     for ax, (title, z) in zip(axes, panels.items(), strict=True):
-        im = ax.imshow(z.reshape(side, side).T, origin="lower", extent=(-1, 1, -1, 1),
-                       vmin=-0.1, vmax=1.3, cmap="viridis")
+        im = ax.imshow(
+            z.reshape(side, side).T,
+            origin="lower",
+            extent=(-1, 1, -1, 1),
+            vmin=-0.1,
+            vmax=1.3,
+            cmap="viridis",
+        )
         ax.set(title=title, xlabel="x1", ylabel="x2")
     fig.colorbar(im, ax=axes[-1], shrink=0.8)
     return [save(fig, ctx.out / "surfaces_200d.png")]
@@ -78,8 +90,9 @@ def run(ctx: Context) -> Report:
             X, y = make_cross(n_train, dim, rng=ctx.rng(dim))
             Xg, yg = cross_grid(dim, rng=ctx.rng(10_000 + dim))
             model = IHDRRegressor(leaf_model=leaf)
-            curve = learning_curve(model, X, y, Xg, yg, checkpoints,
-                                   lambda k, t=task: bar.advance(t, k))
+            curve = learning_curve(
+                model, X, y, Xg, yg, checkpoints, lambda k, t=task: bar.advance(t, k)
+            )
             curves[label] = curve
             final = curve["nmse"][-1]
             if leaf == "nn":

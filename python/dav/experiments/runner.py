@@ -34,8 +34,12 @@ class Context:
 
     @contextmanager
     def progress(self) -> Iterator[Progress]:
-        columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                   TimeElapsedColumn())
+        columns = (
+            TextColumn("{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+        )
         with Progress(*columns, console=self.console, transient=False) as bar:
             yield bar
 
@@ -81,13 +85,24 @@ def comparison_table(ctx: Context, report: Report) -> Table:
         table.add_column(col)
     for key, ours in report.metrics.items():
         theirs = report.thesis.get(key)
-        table.add_row(key, f"{ours:.4g}" if isinstance(ours, float) else str(ours),
-                      "" if theirs is None else f"{theirs:.4g}", report.notes.get(key, ""))
+        table.add_row(
+            key,
+            f"{ours:.4g}" if isinstance(ours, float) else str(ours),
+            "" if theirs is None else f"{theirs:.4g}",
+            report.notes.get(key, ""),
+        )
     return table
 
 
-def execute(name: str, run: Callable[[Context], Report], *, quick: bool, seed: int,
-            out: Path, console: Console | None = None) -> Path:
+def execute(
+    name: str,
+    run: Callable[[Context], Report],
+    *,
+    quick: bool,
+    seed: int,
+    out: Path,
+    console: Console | None = None,
+) -> Path:
     ctx = Context(name=name, quick=quick, seed=seed, out=out, console=console or Console())
     out.mkdir(parents=True, exist_ok=True)
     report = run(ctx)

@@ -133,7 +133,12 @@ class IHDRRegressor(RegressorMixin, BaseEstimator):
         sched = self.amnesic if self.amnesic is not None else Amnesic()
         if not isinstance(sched, Amnesic):
             raise ValueError(f"amnesic must be an Amnesic or None, got {sched!r}")
-        ints = {"q": self.q, "n_f": self.n_f, "n_q": self.n_q, "lwr_neighbours": self.lwr_neighbours}
+        ints = {
+            "q": self.q,
+            "n_f": self.n_f,
+            "n_q": self.n_q,
+            "lwr_neighbours": self.lwr_neighbours,
+        }
         for name, value in ints.items():
             if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
                 raise ValueError(f"{name} must be a positive integer, got {value!r}")
@@ -162,7 +167,13 @@ class IHDRRegressor(RegressorMixin, BaseEstimator):
 
     def _prepare(self, X, y, reset: bool) -> tuple[np.ndarray, np.ndarray]:
         X, y = validate_data(
-            self, X, y, reset=reset, dtype=np.float64, order="C", multi_output=True,
+            self,
+            X,
+            y,
+            reset=reset,
+            dtype=np.float64,
+            order="C",
+            multi_output=True,
             y_numeric=True,
         )
         Y = self._targets(y)
@@ -171,8 +182,10 @@ class IHDRRegressor(RegressorMixin, BaseEstimator):
             self.n_outputs_ = Y.shape[1]
             self._core = self._new_core(X.shape[1], self.n_outputs_)
         elif Y.shape[1] != self.n_outputs_:
-            raise ValueError(f"y has {Y.shape[1]} outputs, but {type(self).__name__} "
-                             f"was trained with {self.n_outputs_}")
+            raise ValueError(
+                f"y has {Y.shape[1]} outputs, but {type(self).__name__} "
+                f"was trained with {self.n_outputs_}"
+            )
         return X, Y
 
     def fit(self, X, y):
@@ -205,8 +218,9 @@ class IHDRRegressor(RegressorMixin, BaseEstimator):
         if not hasattr(self, "_core"):
             Y = np.asarray(y, dtype=np.float64)
             return self.partial_fit(np.atleast_2d(x), Y.reshape(1, -1) if Y.ndim else Y.reshape(1))
-        self._core.add_pattern(as_vector(x, self.n_features_in_, "x"),
-                               as_vector(y, self.n_outputs_, "y"))
+        self._core.add_pattern(
+            as_vector(x, self.n_features_in_, "x"), as_vector(y, self.n_outputs_, "y")
+        )
         return self
 
     # -- using --------------------------------------------------------------------------------

@@ -29,7 +29,12 @@ pub struct Prototypes {
 
 impl Prototypes {
     pub fn new(dim_x: usize, dim_y: usize, dim_u: usize) -> Self {
-        Prototypes { dim_x, dim_y, dim_u, ..Default::default() }
+        Prototypes {
+            dim_x,
+            dim_y,
+            dim_u,
+            ..Default::default()
+        }
     }
 
     pub fn len(&self) -> usize {
@@ -205,7 +210,11 @@ mod tests {
         }
         let q = [0.2, -0.4];
         let mut out = [0.0];
-        let fit = LwrFit { neighbours: 8, h_t: 0.5, ridge: 0.0 };
+        let fit = LwrFit {
+            neighbours: 8,
+            h_t: 0.5,
+            ridge: 0.0,
+        };
         assert!(Prototypes::predict_lwr(&[&p], &q, &fit, &mut out));
         assert!((out[0] - (3.0 + 0.4 + 0.4)).abs() < 1e-10, "{out:?}");
     }

@@ -98,7 +98,10 @@ impl Tree {
         }
         let root = Node {
             clusters: Vec::new(),
-            kind: Kind::Leaf { protos: Prototypes::new(dim_x, dim_y, 0), retry_at: 0 },
+            kind: Kind::Leaf {
+                protos: Prototypes::new(dim_x, dim_y, 0),
+                retry_at: 0,
+            },
             depth: 0,
         };
         Ok(Tree {
@@ -120,7 +123,10 @@ impl Tree {
 
     fn check(&self, what: &str, v: &[f64], dim: usize) -> Result<(), Error> {
         if v.len() != dim {
-            return Err(Error::Shape(format!("{what} has {} values, expected {dim}", v.len())));
+            return Err(Error::Shape(format!(
+                "{what} has {} values, expected {dim}",
+                v.len()
+            )));
         }
         if let Some(i) = v.iter().position(|e| !e.is_finite()) {
             return Err(Error::NonFinite(format!("{what}[{i}] = {}", v[i])));
@@ -148,7 +154,11 @@ impl Tree {
             parent = Some(id);
             id = children[split.choose(&u, &mut scratch)];
         }
-        Reached { leaf: id, parent, u }
+        Reached {
+            leaf: id,
+            parent,
+            u,
+        }
     }
 
     /// Procedure 1 (AddPattern). Bad input is an error and leaves the tree unchanged.
@@ -180,15 +190,28 @@ impl Tree {
             )));
         }
         for i in 0..n {
-            self.check(&format!("x row {i}"), &xs[i * self.dim_x..(i + 1) * self.dim_x], self.dim_x)?;
-            self.check(&format!("y row {i}"), &ys[i * self.dim_y..(i + 1) * self.dim_y], self.dim_y)?;
+            self.check(
+                &format!("x row {i}"),
+                &xs[i * self.dim_x..(i + 1) * self.dim_x],
+                self.dim_x,
+            )?;
+            self.check(
+                &format!("y row {i}"),
+                &ys[i * self.dim_y..(i + 1) * self.dim_y],
+                self.dim_y,
+            )?;
         }
         Ok(())
     }
 
     /// Progressive validation: for each sample, predict it, then learn it (AddPattern), as a
     /// robot that performs while it learns. Validated as a whole first, like `add_patterns`.
-    pub fn predict_then_learn(&mut self, xs: &[f64], ys: &[f64], out: &mut [f64]) -> Result<(), Error> {
+    pub fn predict_then_learn(
+        &mut self,
+        xs: &[f64],
+        ys: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), Error> {
         self.add_patterns_checked(xs, ys)?;
         let (dx, dy) = (self.dim_x, self.dim_y);
         for (i, o) in out.chunks_mut(dy).enumerate() {
@@ -215,10 +238,16 @@ impl Tree {
             Some((m, dist)) if node.clusters.len() >= p.q || dist <= p.new_cluster_distance => {
                 node.clusters[m].update(x, y, &sched)
             }
-            _ => node.clusters.push(Cluster { x: x.to_vec(), y: y.to_vec(), n: 1 }),
+            _ => node.clusters.push(Cluster {
+                x: x.to_vec(),
+                y: y.to_vec(),
+                n: 1,
+            }),
         }
         // Step 2 with incremental vector quantisation.
-        let Kind::Leaf { protos, retry_at } = &mut node.kind else { unreachable!() };
+        let Kind::Leaf { protos, retry_at } = &mut node.kind else {
+            unreachable!()
+        };
         let radius = p.vq_radius * scales.sigma_x;
         match protos.nearest(x, &u) {
             Some((i, d2)) if d2 <= radius * radius => protos.merge(i, x, y, &u, &sched),
@@ -233,7 +262,9 @@ impl Tree {
     /// Steps 8-9: the leaf becomes an internal node with one child per populated cluster.
     fn spawn(&mut self, id: usize, scales: Scales) {
         let node = &self.nodes[id];
-        let Kind::Leaf { protos, .. } = &node.kind else { return };
+        let Kind::Leaf { protos, .. } = &node.kind else {
+            return;
+        };
         let put_off = |tree: &mut Tree| {
             if let Kind::Leaf { protos, retry_at } = &mut tree.nodes[id].kind {
                 *retry_at = protos.len() + tree.params.n_f / 2;
@@ -246,7 +277,9 @@ impl Tree {
             return put_off(self);
         };
         let q = node.clusters.len();
-        let mut groups: Vec<Prototypes> = (0..q).map(|_| Prototypes::new(self.dim_x, self.dim_y, split.k)).collect();
+        let mut groups: Vec<Prototypes> = (0..q)
+            .map(|_| Prototypes::new(self.dim_x, self.dim_y, split.k))
+            .collect();
         let mut u = Vec::new();
         let mut scratch = Vec::new();
         for i in 0..protos.len() {
@@ -269,14 +302,28 @@ impl Tree {
             let mut clusters: Vec<Cluster> = Vec::new();
             for i in 0..g.len() {
                 match nearest_cluster(&clusters, g.x(i), g.y(i), scales) {
-                    Some((m, dist)) if clusters.len() >= self.params.q || dist <= self.params.new_cluster_distance => {
+                    Some((m, dist))
+                        if clusters.len() >= self.params.q
+                            || dist <= self.params.new_cluster_distance =>
+                    {
                         clusters[m].update(g.x(i), g.y(i), &self.params.amnesic)
                     }
-                    _ => clusters.push(Cluster { x: g.x(i).to_vec(), y: g.y(i).to_vec(), n: 1 }),
+                    _ => clusters.push(Cluster {
+                        x: g.x(i).to_vec(),
+                        y: g.y(i).to_vec(),
+                        n: 1,
+                    }),
                 }
             }
             children.push(self.nodes.len());
-            self.nodes.push(Node { clusters, kind: Kind::Leaf { protos: g, retry_at: 0 }, depth });
+            self.nodes.push(Node {
+                clusters,
+                kind: Kind::Leaf {
+                    protos: g,
+                    retry_at: 0,
+                },
+                depth,
+            });
         }
         self.nodes[id].kind = Kind::Internal { split, children };
     }
@@ -306,7 +353,11 @@ impl Tree {
     pub fn predict(&self, x: &[f64], out: &mut [f64]) -> Result<(), Error> {
         self.check("x", x, self.dim_x)?;
         if out.len() != self.dim_y {
-            return Err(Error::Shape(format!("output buffer has {} values, expected {}", out.len(), self.dim_y)));
+            return Err(Error::Shape(format!(
+                "output buffer has {} values, expected {}",
+                out.len(),
+                self.dim_y
+            )));
         }
         self.predict_unchecked(x, out);
         Ok(())
@@ -318,7 +369,9 @@ impl Tree {
         let protos = self.leaf_protos(leaf);
         let p = &self.params;
         let lwr = p.leaf_model == LeafModel::Lwr && protos.dim_u > 0 && protos.len() >= p.n_q;
-        if !(lwr && Prototypes::predict_lwr(&self.neighbourhood(leaf, parent), &u, &p.lwr_fit(), out)) {
+        if !(lwr
+            && Prototypes::predict_lwr(&self.neighbourhood(leaf, parent), &u, &p.lwr_fit(), out))
+        {
             protos.predict_nearest(x, &u, out);
         }
     }
@@ -330,7 +383,9 @@ impl Tree {
         self.check("x", x, self.dim_x)?;
         let Reached { leaf, u, .. } = self.select_leaf(x);
         let protos = self.leaf_protos(leaf);
-        let mut order: Vec<(usize, f64)> = (0..protos.len()).map(|i| (i, protos.dist2_to(i, x, &u))).collect();
+        let mut order: Vec<(usize, f64)> = (0..protos.len())
+            .map(|i| (i, protos.dist2_to(i, x, &u)))
+            .collect();
         order.sort_by(|a, b| a.1.total_cmp(&b.1));
         Ok(order
             .into_iter()
@@ -346,20 +401,37 @@ impl Tree {
 
     pub fn stats(&self) -> TreeStats {
         let f = std::mem::size_of::<f64>();
-        let mut s = TreeStats { depth: 0, nodes: self.nodes.len(), leaves: 0, prototypes: 0, samples: self.samples, bytes: 0 };
+        let mut s = TreeStats {
+            depth: 0,
+            nodes: self.nodes.len(),
+            leaves: 0,
+            prototypes: 0,
+            samples: self.samples,
+            bytes: 0,
+        };
         for n in &self.nodes {
             s.depth = s.depth.max(n.depth);
-            s.bytes += std::mem::size_of::<Node>() + n.clusters.iter().map(|c| (c.x.len() + c.y.len()) * f).sum::<usize>();
+            s.bytes += std::mem::size_of::<Node>()
+                + n.clusters
+                    .iter()
+                    .map(|c| (c.x.len() + c.y.len()) * f)
+                    .sum::<usize>();
             match &n.kind {
                 Kind::Leaf { protos, .. } => {
                     s.leaves += 1;
                     s.prototypes += protos.len();
-                    s.bytes += (protos.x.capacity() + protos.y.capacity() + protos.u.capacity()) * f
+                    s.bytes += (protos.x.capacity() + protos.y.capacity() + protos.u.capacity())
+                        * f
                         + protos.count.capacity() * 8;
                 }
                 Kind::Internal { split, .. } => {
                     s.bytes += (split.center.len() + split.basis.len()) * f
-                        + split.chol.iter().chain(&split.means).map(|v| v.len() * f).sum::<usize>();
+                        + split
+                            .chol
+                            .iter()
+                            .chain(&split.means)
+                            .map(|v| v.len() * f)
+                            .sum::<usize>();
                 }
             }
         }

@@ -78,7 +78,11 @@ impl Default for IhdrParams {
 
 impl IhdrParams {
     pub fn lwr_fit(&self) -> LwrFit {
-        LwrFit { neighbours: self.lwr_neighbours, h_t: self.h_t, ridge: self.ridge }
+        LwrFit {
+            neighbours: self.lwr_neighbours,
+            h_t: self.h_t,
+            ridge: self.ridge,
+        }
     }
 
     pub fn validate(&self) -> Result<(), Error> {
@@ -87,7 +91,10 @@ impl IhdrParams {
             return bad(format!("q must be at least 2, got {}", self.q));
         }
         if self.n_f < self.q {
-            return bad(format!("n_f must be at least q = {}, got {}", self.q, self.n_f));
+            return bad(format!(
+                "n_f must be at least q = {}, got {}",
+                self.q, self.n_f
+            ));
         }
         if !(self.w_x > 0.0 && self.w_x <= 1.0) {
             return bad(format!("w_x must lie in (0, 1], got {}", self.w_x));
@@ -105,7 +112,11 @@ impl IhdrParams {
             }
         }
         if self.lwr_neighbours < self.n_q.max(2) {
-            return bad(format!("lwr_neighbours must be at least max(n_q, 2) = {}, got {}", self.n_q.max(2), self.lwr_neighbours));
+            return bad(format!(
+                "lwr_neighbours must be at least max(n_q, 2) = {}, got {}",
+                self.n_q.max(2),
+                self.lwr_neighbours
+            ));
         }
         if !(self.h_t.is_finite() && self.h_t > 0.0) {
             return bad(format!("h_t must be finite and > 0, got {}", self.h_t));
@@ -115,7 +126,12 @@ impl IhdrParams {
                 return bad(format!("rho2 must be finite and > 0, got {r}"));
             }
         }
-        Amnesic::new(self.amnesic.n1, self.amnesic.n2, self.amnesic.b, self.amnesic.d)?;
+        Amnesic::new(
+            self.amnesic.n1,
+            self.amnesic.n2,
+            self.amnesic.b,
+            self.amnesic.d,
+        )?;
         Ok(())
     }
 }

@@ -47,7 +47,12 @@ pub struct Scales {
 }
 
 /// Index and distance of the cluster nearest to (x, y) by eq. A.1.
-pub fn nearest_cluster(clusters: &[Cluster], x: &[f64], y: &[f64], s: Scales) -> Option<(usize, f64)> {
+pub fn nearest_cluster(
+    clusters: &[Cluster],
+    x: &[f64],
+    y: &[f64],
+    s: Scales,
+) -> Option<(usize, f64)> {
     clusters
         .iter()
         .map(|c| c.distance(x, y, s.w_x, s.sigma_x, s.sigma_y))
@@ -109,7 +114,12 @@ impl Split {
     /// holds). Appendix A updates them on every sample, rotating Gamma_m by A = M'^T M, but
     /// only the values at spawn time are ever used, and the batch values in the final
     /// subspace are exact where the rotated running ones are approximate.
-    pub fn from_leaf(clusters: &[Cluster], protos: &Prototypes, s: Scales, p: &IhdrParams) -> Option<Split> {
+    pub fn from_leaf(
+        clusters: &[Cluster],
+        protos: &Prototypes,
+        s: Scales,
+        p: &IhdrParams,
+    ) -> Option<Split> {
         let total: f64 = clusters.iter().map(|c| c.n as f64).sum();
         let d = protos.dim_x;
         let mut center = vec![0.0; d];
@@ -149,8 +159,7 @@ impl Split {
                 u.clone()
             })
             .collect();
-        for i in 0..protos.len() {
-            let m = assigned[i];
+        for (i, &m) in assigned.iter().enumerate() {
             split.project(protos.x(i), &mut u);
             let w = protos.count[i] as f64;
             weight[m] += w;
@@ -174,7 +183,10 @@ impl Split {
                 *a += w * b / n_all;
             }
         }
-        let rho2 = p.rho2.unwrap_or(total_scatter / n_all / k as f64).max(1e-300);
+        let rho2 = p
+            .rho2
+            .unwrap_or(total_scatter / n_all / k as f64)
+            .max(1e-300);
         let qf = q as f64;
         for i in 0..q {
             let n = weight[i];
@@ -182,9 +194,16 @@ impl Split {
             let b_m = (2.0 * (n - qf) / qf).clamp(0.0, p.n_s);
             let b_g = (2.0 * (n - qf) / (qf * qf)).max(0.0);
             let b = b_e + b_m + b_g;
-            let (w_e, w_m, w_g) = if b > 0.0 { (b_e / b, b_m / b, b_g / b) } else { (1.0, 0.0, 0.0) };
-            let mut w_mat: Vec<f64> =
-                pooled.iter().zip(&gamma[i]).map(|(s_, g)| w_m * s_ + w_g * g).collect();
+            let (w_e, w_m, w_g) = if b > 0.0 {
+                (b_e / b, b_m / b, b_g / b)
+            } else {
+                (1.0, 0.0, 0.0)
+            };
+            let mut w_mat: Vec<f64> = pooled
+                .iter()
+                .zip(&gamma[i])
+                .map(|(s_, g)| w_m * s_ + w_g * g)
+                .collect();
             for r in 0..k {
                 w_mat[r * k + r] += w_e * rho2;
             }
@@ -233,8 +252,10 @@ fn denoised_differences(
     assigned: &[usize],
     strength: f64,
 ) -> Vec<Vec<f64>> {
-    let mut diffs: Vec<Vec<f64>> =
-        clusters.iter().map(|c| c.x.iter().zip(center).map(|(a, b)| a - b).collect()).collect();
+    let mut diffs: Vec<Vec<f64>> = clusters
+        .iter()
+        .map(|c| c.x.iter().zip(center).map(|(a, b)| a - b).collect())
+        .collect();
     if strength == 0.0 || protos.is_empty() {
         return diffs;
     }
@@ -251,9 +272,18 @@ fn denoised_differences(
     let n: f64 = weight.iter().sum();
     let q1 = (clusters.len() - 1) as f64;
     for j in 0..d {
-        let between: f64 = diffs.iter().zip(&weight).map(|(df, w)| w * df[j] * df[j]).sum::<f64>() / n;
+        let between: f64 = diffs
+            .iter()
+            .zip(&weight)
+            .map(|(df, w)| w * df[j] * df[j])
+            .sum::<f64>()
+            / n;
         let noise = strength * q1 * (within[j] / n) / n;
-        let f = if between > 0.0 { (1.0 - noise / between).max(FLOOR) } else { FLOOR };
+        let f = if between > 0.0 {
+            (1.0 - noise / between).max(FLOOR)
+        } else {
+            FLOOR
+        };
         diffs.iter_mut().for_each(|df| df[j] *= f);
     }
     diffs
