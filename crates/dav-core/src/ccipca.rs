@@ -18,6 +18,8 @@ pub struct Ccipca {
     pub mean: AmnesicMean,
     /// k rows of length dim: the unnormalised v_i of eq. 3.9.
     pub v: Vec<f64>,
+    /// |v_i|^2, kept from each update so that the next one need not recompute it.
+    pub norm2: Vec<f64>,
     /// Number of samples that updated the eigenvector estimates.
     pub n: u64,
 }
@@ -30,6 +32,7 @@ impl Ccipca {
             schedule,
             mean: AmnesicMean::new(dim),
             v: vec![0.0; k * dim],
+            norm2: vec![0.0; k],
             n: 0,
         }
     }
@@ -49,27 +52,50 @@ impl Ccipca {
         let active = self.k.min(n as usize);
         for i in 0..active {
             let vi = &mut self.v[i * self.dim..(i + 1) * self.dim];
-            let mut norm = dot(vi, vi).sqrt();
-            if i + 1 == n as usize || norm == 0.0 {
+            if i + 1 == n as usize || self.norm2[i] == 0.0 {
                 // Step 2.1: v_i(n-1) = u_i(n), then step 2.2 updates it like any other.
                 vi.copy_from_slice(u);
-                norm = dot(vi, vi).sqrt();
-                if norm == 0.0 {
+                self.norm2[i] = dot(vi, vi);
+                if self.norm2[i] == 0.0 {
                     continue;
                 }
             }
-            // Eq. 3.9: v_i(n) = w_old v_i(n-1) + w_new (u_i . v_i / |v_i|) u_i.
-            let proj = dot(u, vi) / norm;
-            vi.iter_mut().for_each(|e| *e *= w_old);
-            axpy(w_new * proj, u, vi);
+            let norm = self.norm2[i].sqrt();
+            // Eq. 3.9: v_i(n) = w_old v_i(n-1) + w_new (u_i . v_i / |v_i|) u_i, fused with the
+            // sums |v_i(n)|^2 and u_i . v_i(n) that the residual of eq. 3.7 needs.
+            let gain = w_new * dot(u, vi) / norm;
+            let (vv, uv) = scale_add_and_dots(vi, w_old, gain, u);
+            self.norm2[i] = vv;
             // Eq. 3.7: u_{i+1} = u_i - (u_i . v_i/|v_i|) v_i/|v_i|.
-            let nv2 = dot(vi, vi);
-            if nv2 > 0.0 {
-                let c = dot(u, vi) / nv2;
-                axpy(-c, vi, u);
+            if vv > 0.0 && i + 1 < active {
+                axpy(-uv / vv, vi, u);
             }
         }
     }
+}
+
+/// v <- a v + g u, returning (|v|^2, u . v) of the new v, in one pass with four lanes.
+fn scale_add_and_dots(v: &mut [f64], a: f64, g: f64, u: &[f64]) -> (f64, f64) {
+    let mut vv = [0.0f64; 4];
+    let mut uv = [0.0f64; 4];
+    let mut vc = v.chunks_exact_mut(4);
+    let mut uc = u.chunks_exact(4);
+    for (vs, us) in (&mut vc).zip(&mut uc) {
+        for l in 0..4 {
+            let nv = a * vs[l] + g * us[l];
+            vs[l] = nv;
+            vv[l] += nv * nv;
+            uv[l] += us[l] * nv;
+        }
+    }
+    let (mut svv, mut suv) = (vv.iter().sum::<f64>(), uv.iter().sum::<f64>());
+    for (e, &ui) in vc.into_remainder().iter_mut().zip(uc.remainder()) {
+        let nv = a * *e + g * ui;
+        *e = nv;
+        svv += nv * nv;
+        suv += ui * nv;
+    }
+    (svv, suv)
 }
 
 #[cfg(test)]
