@@ -420,9 +420,8 @@ impl Tree {
                 Kind::Leaf { protos, .. } => {
                     s.leaves += 1;
                     s.prototypes += protos.len();
-                    s.bytes += (protos.x.capacity() + protos.y.capacity() + protos.u.capacity())
-                        * f
-                        + protos.count.capacity() * 8;
+                    s.bytes += (protos.x.len() + protos.y.len() + protos.u.len()) * f
+                        + protos.count.len() * 8;
                 }
                 Kind::Internal { split, .. } => {
                     s.bytes += (split.center.len() + split.basis.len()) * f
@@ -446,5 +445,148 @@ impl Tree {
         let tree: Tree = postcard::from_bytes(bytes).map_err(|e| Error::Format(e.to_string()))?;
         tree.params.validate()?;
         Ok(tree)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::dot;
+
+    /// A deterministic stream on [-1, 1]^2 with y = x0 * x1 (a Weyl sequence, no RNG needed).
+    fn stream(n: usize) -> (Vec<f64>, Vec<f64>) {
+        let mut xs = Vec::with_capacity(2 * n);
+        let mut ys = Vec::with_capacity(n);
+        for i in 0..n {
+            let a = 2.0 * ((i as f64) * 0.618_033_988_75).fract() - 1.0;
+            let b = 2.0 * ((i as f64) * 0.414_213_562_37).fract() - 1.0;
+            xs.extend([a, b]);
+            ys.push(a * b);
+        }
+        (xs, ys)
+    }
+
+    fn grown(n: usize) -> Tree {
+        let mut t = Tree::new(
+            2,
+            1,
+            IhdrParams {
+                n_f: 32,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let (xs, ys) = stream(n);
+        t.add_patterns(&xs, &ys).unwrap();
+        t
+    }
+
+    #[test]
+    fn a_bad_row_anywhere_leaves_the_tree_unchanged() {
+        let mut t = grown(2000);
+        let before = t.to_bytes().unwrap();
+        let (mut xs, ys) = stream(10);
+        xs[13] = f64::NAN;
+        let e = t.add_patterns(&xs, &ys).unwrap_err();
+        assert!(e.to_string().contains("x row 6"), "{e}");
+        assert!(t.add_patterns(&xs[..5], &ys).is_err());
+        assert_eq!(t.to_bytes().unwrap(), before);
+    }
+
+    #[test]
+    fn bytes_round_trip() {
+        let t = grown(1000);
+        let back = Tree::from_bytes(&t.to_bytes().unwrap()).unwrap();
+        assert_eq!(back.to_bytes().unwrap(), t.to_bytes().unwrap());
+        assert_eq!(back.stats(), t.stats());
+        assert!(Tree::from_bytes(&[1, 2, 3]).is_err());
+    }
+
+    #[test]
+    fn every_split_has_an_orthonormal_basis_and_every_sample_is_kept() {
+        let t = grown(5000);
+        let mut counted = 0;
+        for node in &t.nodes {
+            match &node.kind {
+                Kind::Internal { split, children } => {
+                    let d = split.center.len();
+                    for r in 0..split.k {
+                        for c in 0..split.k {
+                            let g = dot(
+                                &split.basis[r * d..(r + 1) * d],
+                                &split.basis[c * d..(c + 1) * d],
+                            );
+                            assert!((g - if r == c { 1.0 } else { 0.0 }).abs() < 1e-9);
+                        }
+                    }
+                    assert!(children.len() >= 2 && children.len() == split.means.len());
+                }
+                Kind::Leaf { protos, .. } => counted += protos.count.iter().sum::<u64>(),
+            }
+        }
+        assert_eq!(counted, 5000);
+        assert!(t.stats().depth >= 3);
+    }
+
+    /// Solves A z = b by Gaussian elimination with partial pivoting; returns (z, ln |det A|).
+    fn gauss(mut a: Vec<f64>, mut b: Vec<f64>, n: usize) -> (Vec<f64>, f64) {
+        let mut log_det = 0.0;
+        for col in 0..n {
+            let piv = (col..n)
+                .max_by(|&i, &j| a[i * n + col].abs().total_cmp(&a[j * n + col].abs()))
+                .unwrap();
+            for c in 0..n {
+                a.swap(col * n + c, piv * n + c);
+            }
+            b.swap(col, piv);
+            log_det += a[col * n + col].abs().ln();
+            for r in (col + 1)..n {
+                let f = a[r * n + col] / a[col * n + col];
+                for c in col..n {
+                    a[r * n + c] -= f * a[col * n + c];
+                }
+                b[r] -= f * b[col];
+            }
+        }
+        for r in (0..n).rev() {
+            let s: f64 = ((r + 1)..n).map(|c| a[r * n + c] * b[c]).sum();
+            b[r] = (b[r] - s) / a[r * n + r];
+        }
+        (b, log_det)
+    }
+
+    #[test]
+    fn discriminants_match_an_independent_evaluation_of_eq_3_10() {
+        let t = grown(3000);
+        let mut scratch = Vec::new();
+        let mut checked = 0;
+        for node in &t.nodes {
+            if let Kind::Internal { split, .. } = &node.kind {
+                let k = split.k;
+                for i in 0..split.means.len() {
+                    let l = &split.chol[i];
+                    let w: Vec<f64> = (0..k * k)
+                        .map(|rc| {
+                            (0..k)
+                                .map(|m| l[(rc / k) * k + m] * l[(rc % k) * k + m])
+                                .sum()
+                        })
+                        .collect();
+                    let u: Vec<f64> = (0..k)
+                        .map(|j| split.means[i][j] + 0.3 * (j as f64 + 1.0))
+                        .collect();
+                    let dev: Vec<f64> = u.iter().zip(&split.means[i]).map(|(a, b)| a - b).collect();
+                    let (z, log_det) = gauss(w, dev.clone(), k);
+                    let want = 0.5 * dot(&dev, &z) + 0.5 * log_det;
+                    let got = split.discriminant(i, &u, &mut scratch);
+                    assert!(
+                        (got - want).abs() < 1e-9 * want.abs().max(1.0),
+                        "{got} vs {want}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 10);
     }
 }

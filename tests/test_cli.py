@@ -1,0 +1,35 @@
+"""The ``dav`` command line, run as a user would."""
+
+import json
+
+from typer.testing import CliRunner
+
+from dav.cli import app
+
+runner = CliRunner()
+
+
+def test_experiment_ihdr_cross_quick_writes_results_and_plots(tmp_path):
+    result = runner.invoke(app, ["experiment", "ihdr-cross", "--quick", "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    doc = json.loads((tmp_path / "results.json").read_text())
+    assert doc["experiment"] == "ihdr-cross" and doc["quick"] is True and doc["seed"] == 0
+    assert set(doc["thesis"]) <= set(doc["metrics"])
+    m = doc["metrics"]
+    assert m["n_train"] == 20000
+    assert m["nmse_2d"] < 0.03 and m["nmse_100d"] < 0.03
+    assert m["nmse_200d_lwr_leaves"] < m["nmse_200d_nn_leaves"]
+    for png in ("learning_curves.png", "surfaces_200d.png"):
+        assert (tmp_path / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "nmse_200d" in result.output
+
+
+def test_unknown_experiment_lists_the_known_ones():
+    result = runner.invoke(app, ["experiment", "nonesuch"])
+    assert result.exit_code != 0
+    assert "ihdr-cross" in result.output
+
+
+def test_experiment_list():
+    result = runner.invoke(app, ["experiment", "list"])
+    assert result.exit_code == 0 and result.output.split() == ["ihdr-cross"]
