@@ -5,6 +5,35 @@ use serde::{Deserialize, Serialize};
 use crate::amnesic::Amnesic;
 use crate::linalg::{backward_solve, cholesky, dist2, forward_solve};
 
+/// Calls f(i, |rows[i] - q|^2) for each row of the flat row-major `rows` (rows of len q.len()),
+/// with the common small dimensions unrolled.
+#[inline]
+fn for_each_dist2(rows: &[f64], q: &[f64], mut f: impl FnMut(usize, f64)) {
+    fn run<const K: usize>(rows: &[f64], q: &[f64], f: &mut impl FnMut(usize, f64)) {
+        let q: [f64; K] = q.try_into().expect("query of dimension K");
+        for (i, r) in rows.chunks_exact(K).enumerate() {
+            let mut s = 0.0;
+            for j in 0..K {
+                let d = r[j] - q[j];
+                s += d * d;
+            }
+            f(i, s);
+        }
+    }
+    match q.len() {
+        1 => run::<1>(rows, q, &mut f),
+        2 => run::<2>(rows, q, &mut f),
+        3 => run::<3>(rows, q, &mut f),
+        4 => run::<4>(rows, q, &mut f),
+        5 => run::<5>(rows, q, &mut f),
+        k => {
+            for (i, r) in rows.chunks_exact(k.max(1)).enumerate() {
+                f(i, dist2(r, q));
+            }
+        }
+    }
+}
+
 /// The settings of the local regression (see `IhdrParams`).
 #[derive(Clone, Copy, Debug)]
 pub struct LwrFit {
@@ -77,9 +106,18 @@ impl Prototypes {
 
     /// (index, squared distance) of the nearest prototype.
     pub fn nearest(&self, x: &[f64], u: &[f64]) -> Option<(usize, f64)> {
-        (0..self.len())
-            .map(|i| (i, self.dist2_to(i, x, u)))
-            .min_by(|a, b| a.1.total_cmp(&b.1))
+        let mut best: Option<(usize, f64)> = None;
+        let mut keep = |i: usize, d2: f64| {
+            if best.is_none_or(|b| d2 < b.1) {
+                best = Some((i, d2));
+            }
+        };
+        if self.dim_u > 0 {
+            for_each_dist2(&self.u, u, &mut keep);
+        } else {
+            for_each_dist2(&self.x, x, &mut keep);
+        }
+        best
     }
 
     /// Amnesic update of prototype i towards (x, y, u) (eq. A.3 applied to a prototype).
@@ -122,7 +160,7 @@ impl Prototypes {
         let total_len: usize = sets.iter().map(|s| s.len()).sum();
         let mut items: Vec<(u32, u32, f64)> = Vec::with_capacity(total_len);
         for (si, s) in sets.iter().enumerate() {
-            items.extend((0..s.len()).map(|i| (si as u32, i as u32, dist2(s.u(i), u))));
+            for_each_dist2(&s.u, u, |i, d2| items.push((si as u32, i as u32, d2)));
         }
         if items.len() > fit.neighbours {
             items.select_nth_unstable_by(fit.neighbours - 1, |a, b| a.2.total_cmp(&b.2));

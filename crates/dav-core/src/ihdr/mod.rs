@@ -189,17 +189,15 @@ impl Tree {
                 self.dim_y
             )));
         }
-        for i in 0..n {
-            self.check(
-                &format!("x row {i}"),
-                &xs[i * self.dim_x..(i + 1) * self.dim_x],
-                self.dim_x,
-            )?;
-            self.check(
-                &format!("y row {i}"),
-                &ys[i * self.dim_y..(i + 1) * self.dim_y],
-                self.dim_y,
-            )?;
+        for (name, data, dim) in [("x", xs, self.dim_x), ("y", ys, self.dim_y)] {
+            if let Some(p) = data.iter().position(|e| !e.is_finite()) {
+                return Err(Error::NonFinite(format!(
+                    "{name} row {} column {} = {}",
+                    p / dim,
+                    p % dim,
+                    data[p]
+                )));
+            }
         }
         Ok(())
     }
