@@ -15,7 +15,7 @@ $(PY):
 	$(PY) -m pip install --quiet --upgrade pip "maturin>=1.7,<2"
 
 $(BUILT): $(PY) $(SOURCES)
-	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --extras dev,bench
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --extras dev
 	touch $@
 
 run: $(BUILT)
@@ -36,8 +36,10 @@ lint: $(BUILT)
 	$(VENV)/bin/ruff format --check python tests bench
 
 bench: $(BUILT)
+	$(PY) -m pip install --quiet "river>=0.21"
 	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 $(PY) bench/ihdr_cross.py
 	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 $(PY) bench/ccipca.py
+	$(PY) bench/ihdr_scaling.py
 
 clean:
 	rm -rf $(VENV) target results
