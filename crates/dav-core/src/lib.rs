@@ -2,10 +2,12 @@
 //!
 //! * [`amnesic`]: the amnesic averages of thesis eqs. 3.11-3.13.
 //! * [`ccipca`]: candid covariance-free incremental PCA (thesis 3.5.2).
+//! * [`geometry`]: segment index, laser ray casting, footprint collision (the world).
 //! * [`ihdr`]: incremental hierarchical discriminant regression (thesis 3.5.3, appendix A).
 
 pub mod amnesic;
 pub mod ccipca;
+pub mod geometry;
 pub mod ihdr;
 pub mod linalg;
 

@@ -5,9 +5,13 @@
 
 use dav_core::amnesic::{Amnesic, AmnesicScatter};
 use dav_core::ccipca::Ccipca;
+use dav_core::geometry::SegmentIndex;
 use dav_core::ihdr::{IhdrParams, LeafModel, Tree};
 use dav_core::Error;
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, ToPyArray};
+use numpy::{
+    PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+    ToPyArray,
+};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
@@ -344,11 +348,75 @@ impl IhdrCore {
     }
 }
 
+/// Wall and obstacle segments with a uniform-grid index (laser and collision queries).
+#[pyclass(module = "dav._core")]
+struct SegmentIndexCore {
+    index: SegmentIndex,
+}
+
+fn rows<const N: usize>(a: &PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<Vec<[f64; N]>> {
+    let shape = a.shape();
+    if shape[1] != N {
+        return Err(PyValueError::new_err(format!(
+            "{what} must have {N} columns, got {}",
+            shape[1]
+        )));
+    }
+    Ok(slice2(a, what)?
+        .chunks_exact(N)
+        .map(|c| c.try_into().expect("N columns"))
+        .collect())
+}
+
+#[pymethods]
+impl SegmentIndexCore {
+    #[new]
+    fn new(segments: PyReadonlyArray2<'_, f64>, cell: f64) -> PyResult<Self> {
+        Ok(SegmentIndexCore {
+            index: SegmentIndex::new(rows::<4>(&segments, "segments")?, cell).map_err(err)?,
+        })
+    }
+
+    /// Ranges from pose (x, y, yaw) at the bearings (robot frame), against the segments and
+    /// the circles (rows cx, cy, r), clipped to max_range.
+    fn scan<'py>(
+        &self,
+        py: Python<'py>,
+        pose: [f64; 3],
+        bearings: PyReadonlyArray1<'py, f64>,
+        max_range: f64,
+        circles: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let bearings = slice1(&bearings, "bearings")?;
+        let circles = rows::<3>(&circles, "circles")?;
+        let mut out = vec![0.0; bearings.len()];
+        self.index
+            .scan(pose, bearings, max_range, &circles, &mut out);
+        Ok(out.to_pyarray(py))
+    }
+
+    /// Does the polygon (rows x, y) touch any segment?
+    fn touches_polygon(&self, polygon: PyReadonlyArray2<'_, f64>) -> PyResult<bool> {
+        Ok(self.index.touches_polygon(&rows::<2>(&polygon, "polygon")?))
+    }
+
+    /// Distance from (x, y) to the nearest segment, at most `radius`.
+    fn clearance(&self, x: f64, y: f64, radius: f64) -> f64 {
+        self.index.clearance(x, y, radius)
+    }
+
+    #[getter]
+    fn n_segments(&self) -> usize {
+        self.index.segments().len()
+    }
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(amnesic_weights, m)?)?;
     m.add_class::<AmnesicStats>()?;
     m.add_class::<CcipcaCore>()?;
     m.add_class::<IhdrCore>()?;
+    m.add_class::<SegmentIndexCore>()?;
     Ok(())
 }

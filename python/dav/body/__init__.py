@@ -1,0 +1,1 @@
+"""The body: models of Dav's mechanics (thesis chapter 2)."""

@@ -1,0 +1,95 @@
+"""Kinematics of Dav's mobile base: four offset-steered casters (thesis 2.2.1, Figs. 2.4, 2.5).
+
+Robot frame: x forward, y left, yaw counter-clockwise (REP 103). Body velocity
+v = (v_x, v_y, omega). Caster i has its steering pivot at p_i on the corners of a square of
+half-side ``a`` (1 front-left, 2 rear-left, 3 rear-right, 4 front-right), a wheel of radius
+``r`` whose ground contact trails the pivot by the offset ``b``, a steering angle phi_i (the
+wheel's heading in the robot frame) and a rolling angle rho_i.
+
+Derivation (replacing the printed eqs. 2.4-2.8, which carry sign typos and leave out the
+body's own rotation in the steering rate): the pivot moves with the body,
+v_p = (v_x - omega p_y, v_y + omega p_x). The wheel's heading in the world turns at
+omega + phi_dot, so its contact point c = p - b e(phi) moves with
+v_c = v_p - b (omega + phi_dot) n(phi), where e = (cos phi, sin phi) is the rolling direction
+and n = (-sin phi, cos phi) the axle direction. Rolling without slip, v_c . e = r rho_dot, and
+no side slip, v_c . n = 0, give
+
+    rho_dot = (v_p . e) / r,        phi_dot = (v_p . n) / b - omega,
+
+that is q_dot = B(phi) v (eq. 2.7) with, per caster,
+
+    [phi_dot]   [ -sin phi / b,  cos phi / b,  (p_x cos phi + p_y sin phi) / b - 1 ]
+    [rho_dot] = [  cos phi / r,  sin phi / r,  (p_x sin phi - p_y cos phi) / r     ] v.
+
+Odometry inverts it by least squares, v = (B^T B)^-1 B^T q_dot (eq. 5.16).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class CasterBase:
+    """Geometry of the base; the defaults are Dav's (thesis 2.5.4)."""
+
+    r: float = 0.0889
+    a: float = 0.223
+    b: float = 0.0508
+
+    def __post_init__(self) -> None:
+        for name in ("r", "a", "b"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"CasterBase.{name} must be a positive length, got {value}")
+
+    @property
+    def pivots(self) -> np.ndarray:
+        """Pivot positions p_i (4 x 2) in the robot frame."""
+        a = self.a
+        return np.array([[a, a], [-a, a], [-a, -a], [a, -a]])
+
+    def jacobian(self, phi: np.ndarray) -> np.ndarray:
+        """B(phi), 8 x 3, rows (phi_dot_1, rho_dot_1, ..., phi_dot_4, rho_dot_4) (eq. 2.7)."""
+        phi = np.asarray(phi, dtype=np.float64)
+        if phi.shape != (4,):
+            raise ValueError(f"phi must hold the 4 steering angles, got shape {phi.shape}")
+        s, c = np.sin(phi), np.cos(phi)
+        px, py = self.pivots.T
+        B = np.empty((8, 3))
+        B[0::2] = np.column_stack([-s / self.b, c / self.b, (px * c + py * s) / self.b - 1.0])
+        B[1::2] = np.column_stack([c / self.r, s / self.r, (px * s - py * c) / self.r])
+        return B
+
+    def joint_rates(self, phi: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """q_dot = B(phi) v."""
+        return self.jacobian(phi) @ np.asarray(v, dtype=np.float64)
+
+    def steer(self, phi: np.ndarray, v: np.ndarray, dt: float) -> np.ndarray:
+        """The steering angles after dt seconds at body velocity v (phi_dot rows of eq. 2.7).
+
+        The casters trail their pivots with a time constant b / |v_p| (50 ms at 1 m/s), far
+        shorter than a 10 Hz control step, so the integration takes midpoint steps of at most
+        a fifth of it.
+        """
+        phi = np.asarray(phi, dtype=np.float64)
+        vx, vy, w = (float(c) for c in v)
+        px, py = self.pivots.T
+        vpx, vpy = vx - w * py, vy + w * px
+        speed = float(np.max(np.hypot(vpx, vpy))) + abs(w) * self.b
+        n = max(1, int(np.ceil(dt * speed / (0.2 * self.b))))
+        h = dt / n
+
+        def rate(ph):
+            return (-np.sin(ph) * vpx + np.cos(ph) * vpy) / self.b - w
+
+        for _ in range(n):
+            phi = phi + h * rate(phi + 0.5 * h * rate(phi))
+        return np.remainder(phi + np.pi, 2 * np.pi) - np.pi
+
+    def body_velocity(self, phi: np.ndarray, q_dot: np.ndarray) -> np.ndarray:
+        """Least-squares body velocity from joint rates, v = (B^T B)^-1 B^T q_dot (eq. 5.16)."""
+        v, *_ = np.linalg.lstsq(self.jacobian(phi), np.asarray(q_dot, dtype=np.float64), rcond=None)
+        return v

@@ -1,0 +1,245 @@
+"""Worlds: walls, obstacles, walking people, landmarks, a start and goals, in metres.
+
+A world file is YAML (see the README)::
+
+    name: unknown-obstacles
+    size: [43.0, 30.0]
+    walls: [[[0, 0], [43, 0], [43, 30], [0, 30], [0, 0]]]   # polylines
+    obstacles:                                             # polygons; known: false = not on the map
+      - {polygon: [[10, 5], [12, 5], [12, 9]], known: false}
+    people:                                                # moving obstacles
+      - {path: [[5, 2], [20, 2]], speed: 0.8, radius: 0.25, loop: true}
+    landmarks: [[0, 0], [43, 0]]                           # beacons for localisation
+    start: [4.8, 3.0, 0.0]                                 # x, y, yaw
+    goals: {G1: [37.1, 25.0]}
+
+Unknown top-level keys are errors, except the metadata blocks ``meta`` and benchmark blocks
+(``barn``). Every error names the file, the line and the key.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import shapely
+import yaml
+
+METADATA_KEYS = frozenset({"meta", "barn"})
+REQUIRED = ("name", "size")
+OPTIONAL = ("walls", "obstacles", "people", "landmarks", "start", "goals")
+DATA_DIR = Path(__file__).parent / "data"
+
+
+class WorldError(ValueError):
+    """A world file that cannot be used, with the place and the problem."""
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    polygon: np.ndarray  # (n, 2), not closed
+    known: bool = True
+
+
+@dataclass(frozen=True)
+class Person:
+    path: np.ndarray  # (m, 2) waypoints
+    speed: float
+    radius: float = 0.25
+    loop: bool = True
+
+
+@dataclass(frozen=True)
+class World:
+    name: str
+    size: tuple[float, float]
+    walls: tuple[np.ndarray, ...] = ()
+    obstacles: tuple[Obstacle, ...] = ()
+    people: tuple[Person, ...] = ()
+    landmarks: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
+    start: tuple[float, float, float] | None = None
+    goals: dict[str, tuple[float, float]] = field(default_factory=dict)
+    meta: dict[str, Any] = field(default_factory=dict)
+    source: str = "<memory>"
+
+    def segments(self, *, unknown: bool = True) -> np.ndarray:
+        """All wall and obstacle edges as an (n, 4) array of (x0, y0, x1, y1); obstacles with
+        ``known: false`` only when ``unknown`` is true."""
+        parts = [np.hstack([w[:-1], w[1:]]) for w in self.walls if len(w) >= 2]
+        for ob in self.obstacles:
+            if ob.known or unknown:
+                p = ob.polygon
+                parts.append(np.hstack([p, np.roll(p, -1, axis=0)]))
+        return np.vstack(parts) if parts else np.empty((0, 4))
+
+
+class _Place:
+    """Where each value of a YAML document came from, for error messages."""
+
+    def __init__(self, source: str):
+        self.source = source
+        self.lines: dict[str, int] = {}
+
+    def error(self, key: str, problem: str) -> WorldError:
+        line = self.lines.get(key)
+        where = f"{self.source}:{line}" if line else self.source
+        return WorldError(f"{where}: {key}: {problem}")
+
+
+def _record_lines(node: yaml.Node, key: str, place: _Place) -> None:
+    place.lines[key] = node.start_mark.line + 1
+    if isinstance(node, yaml.MappingNode):
+        for k, v in node.value:
+            _record_lines(v, f"{key}.{k.value}" if key else str(k.value), place)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, v in enumerate(node.value):
+            _record_lines(v, f"{key}[{i}]", place)
+
+
+def _points(value: Any, key: str, place: _Place, min_len: int) -> np.ndarray:
+    try:
+        a = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise place.error(key, "expected a list of [x, y] points") from None
+    if a.ndim != 2 or a.shape[1] != 2 or len(a) < min_len:
+        raise place.error(key, f"expected a list of at least {min_len} [x, y] points")
+    if not np.isfinite(a).all():
+        raise place.error(key, "coordinates must be finite numbers")
+    return a
+
+
+def _numbers(value: Any, key: str, place: _Place, n: int) -> tuple[float, ...]:
+    ok = isinstance(value, list) and len(value) == n
+    ok = ok and all(isinstance(v, int | float) and not isinstance(v, bool) for v in value)
+    if not ok or not all(math.isfinite(v) for v in value):
+        raise place.error(key, f"expected {n} finite numbers, got {value!r}")
+    return tuple(float(v) for v in value)
+
+
+def _number(mapping: dict, name: str, key: str, place: _Place, default=None) -> float:
+    if name not in mapping:
+        if default is None:
+            raise place.error(key, f"missing field '{name}'")
+        return default
+    v = mapping[name]
+    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) or v <= 0:
+        raise place.error(f"{key}.{name}", f"expected a positive number, got {v!r}")
+    return float(v)
+
+
+def _obstacle(item: Any, key: str, place: _Place) -> Obstacle:
+    if not isinstance(item, dict) or "polygon" not in item:
+        raise place.error(key, "expected {polygon: [[x, y], ...], known: true|false}")
+    extra = set(item) - {"polygon", "known"}
+    if extra:
+        raise place.error(key, f"unknown field(s) {sorted(extra)}")
+    poly = _points(item["polygon"], f"{key}.polygon", place, 3)
+    if np.allclose(poly[0], poly[-1]) and len(poly) > 3:
+        poly = poly[:-1]
+    shape = shapely.Polygon(poly)
+    if not shape.is_valid:
+        reason = shapely.validation.explain_validity(shape)
+        raise place.error(f"{key}.polygon", f"not a simple polygon ({reason})")
+    if shape.area <= 0:
+        raise place.error(f"{key}.polygon", "polygon has no area")
+    known = item.get("known", True)
+    if not isinstance(known, bool):
+        raise place.error(f"{key}.known", f"expected true or false, got {known!r}")
+    return Obstacle(poly, known)
+
+
+def _person(item: Any, key: str, place: _Place) -> Person:
+    if not isinstance(item, dict):
+        raise place.error(key, "expected {path: [[x, y], ...], speed: m/s, radius: m, loop: bool}")
+    extra = set(item) - {"path", "speed", "radius", "loop"}
+    if extra:
+        raise place.error(key, f"unknown field(s) {sorted(extra)}")
+    if "path" not in item:
+        raise place.error(key, "missing field 'path'")
+    path = _points(item["path"], f"{key}.path", place, 1)
+    loop = item.get("loop", True)
+    if not isinstance(loop, bool):
+        raise place.error(f"{key}.loop", f"expected true or false, got {loop!r}")
+    return Person(
+        path, _number(item, "speed", key, place), _number(item, "radius", key, place, 0.25), loop
+    )
+
+
+def world_from_dict(doc: Any, place: _Place) -> World:
+    """Validates a parsed world document."""
+    if not isinstance(doc, dict):
+        raise place.error("(top level)", "a world file is a mapping of keys")
+    unknown = set(doc) - set(REQUIRED) - set(OPTIONAL) - METADATA_KEYS
+    if unknown:
+        raise place.error(
+            sorted(unknown)[0],
+            f"unknown key (allowed: "
+            f"{', '.join(REQUIRED + OPTIONAL + tuple(sorted(METADATA_KEYS)))})",
+        )
+    for k in REQUIRED:
+        if k not in doc:
+            raise place.error(k, "missing required key")
+    if not isinstance(doc["name"], str) or not doc["name"]:
+        raise place.error("name", "expected a non-empty string")
+    size = _numbers(doc["size"], "size", place, 2)
+    if min(size) <= 0:
+        raise place.error("size", "width and height must be positive")
+    walls = tuple(_points(w, f"walls[{i}]", place, 2) for i, w in enumerate(doc.get("walls") or []))
+    obstacles = tuple(
+        _obstacle(o, f"obstacles[{i}]", place) for i, o in enumerate(doc.get("obstacles") or [])
+    )
+    people = tuple(_person(p, f"people[{i}]", place) for i, p in enumerate(doc.get("people") or []))
+    marks = doc.get("landmarks") or []
+    landmarks = _points(marks, "landmarks", place, 1) if marks else np.empty((0, 2))
+    start = _numbers(doc["start"], "start", place, 3) if doc.get("start") is not None else None
+    goals_doc = doc.get("goals") or {}
+    if not isinstance(goals_doc, dict):
+        raise place.error("goals", "expected a mapping of names to [x, y]")
+    goals = {str(k): _numbers(v, f"goals.{k}", place, 2) for k, v in goals_doc.items()}
+    meta = {k: doc[k] for k in METADATA_KEYS if k in doc}
+    return World(
+        doc["name"], size, walls, obstacles, people, landmarks, start, goals, meta, place.source
+    )
+
+
+def parse_world(text: str, source: str = "<string>") -> World:
+    place = _Place(source)
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            raise WorldError(f"{source}: the file is empty")
+        doc = loader.construct_document(node)
+    except yaml.YAMLError as e:
+        raise WorldError(f"{source}: not valid YAML: {e}") from None
+    finally:
+        loader.dispose()
+    _record_lines(node, "", place)
+    return world_from_dict(doc, place)
+
+
+def builtin_worlds() -> list[str]:
+    return sorted(p.stem for p in DATA_DIR.glob("*.yaml"))
+
+
+def load_world(name_or_path: str | Path) -> World:
+    """A built-in world by name (see :func:`builtin_worlds`) or a world file by path; a ROS
+    map_server YAML (with an ``image`` key) is read as an occupancy map."""
+    path = Path(name_or_path)
+    if not path.exists() and (DATA_DIR / f"{name_or_path}.yaml").exists():
+        path = DATA_DIR / f"{name_or_path}.yaml"
+    if not path.exists():
+        raise WorldError(
+            f"{name_or_path}: no such world file or built-in world "
+            f"(built-in: {', '.join(builtin_worlds())})"
+        )
+    text = path.read_text()
+    if re.search(r"^image\s*:", text, re.MULTILINE) and re.search(r"^resolution\s*:", text, re.M):
+        from dav.world.rosmap import world_from_ros_map
+
+        return world_from_ros_map(path)
+    return parse_world(text, str(path))

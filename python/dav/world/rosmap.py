@@ -1,0 +1,81 @@
+"""ROS map_server maps (an image plus a YAML of resolution, origin and thresholds)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import yaml
+from PIL import Image
+
+from dav.world.grid import OccupancyGrid
+from dav.world.model import World, WorldError
+
+
+def read_ros_map(path: str | Path) -> OccupancyGrid:
+    """Reads a map_server YAML and its image (trinary/scale semantics of map_server:
+    p = (255 - v) / 255, or v / 255 with ``negate: 1``; occupied when p > occupied_thresh)."""
+    path = Path(path)
+    try:
+        meta = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as e:
+        raise WorldError(f"{path}: not valid YAML: {e}") from None
+    for key in ("image", "resolution", "origin"):
+        if key not in meta:
+            raise WorldError(f"{path}: {key}: missing required key of a map_server map")
+    res = meta["resolution"]
+    if not isinstance(res, int | float) or res <= 0:
+        raise WorldError(f"{path}: resolution: expected a positive number, got {res!r}")
+    origin = meta["origin"]
+    if not (isinstance(origin, list) and len(origin) == 3):
+        raise WorldError(f"{path}: origin: expected [x, y, yaw], got {origin!r}")
+    if origin[2] != 0:
+        raise WorldError(f"{path}: origin: rotated maps (yaw = {origin[2]}) are not supported")
+    image = path.parent / meta["image"]
+    try:
+        pixels = np.asarray(Image.open(image).convert("L"), dtype=np.float64)
+    except (OSError, ValueError) as e:
+        raise WorldError(f"{path}: image: cannot read {image}: {e}") from None
+    p = pixels / 255.0 if meta.get("negate", 0) else (255.0 - pixels) / 255.0
+    occupied = p > float(meta.get("occupied_thresh", 0.65))
+    # Image row 0 is the top of the map; grid row 0 is the bottom.
+    return OccupancyGrid(occupied[::-1].copy(), float(res), (float(origin[0]), float(origin[1])))
+
+
+def grid_walls(grid: OccupancyGrid) -> list[np.ndarray]:
+    """The boundaries between occupied and free cells, merged into maximal straight runs."""
+    occ = np.pad(grid.occupied, 1)
+    res, (ox, oy) = grid.resolution, grid.origin
+
+    def runs(idx: np.ndarray) -> list[np.ndarray]:
+        return np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1) if len(idx) else []
+
+    walls = []
+    # Padded rows i, i + 1 are grid rows i - 1, i: their boundary is y = oy + i res.
+    for i, row in enumerate(occ[1:, :] != occ[:-1, :]):
+        for run in runs(np.flatnonzero(row)):
+            y = oy + i * res
+            walls.append(np.array([[ox + (run[0] - 1) * res, y], [ox + run[-1] * res, y]]))
+    for j, col in enumerate((occ[:, 1:] != occ[:, :-1]).T):
+        for run in runs(np.flatnonzero(col)):
+            x = ox + j * res
+            walls.append(np.array([[x, oy + (run[0] - 1) * res], [x, oy + run[-1] * res]]))
+    return walls
+
+
+def world_from_ros_map(path: str | Path) -> World:
+    """A map_server map as a world whose walls are the occupied cells' boundaries.
+
+    World coordinates start at the map's lower-left corner; the map's own origin is kept in
+    ``meta["ros_map"]["origin"]`` (world = map - origin).
+    """
+    grid = read_ros_map(path)
+    ny, nx = grid.shape
+    local = OccupancyGrid(grid.occupied, grid.resolution)
+    return World(
+        name=Path(path).stem,
+        size=(nx * grid.resolution, ny * grid.resolution),
+        walls=tuple(grid_walls(local)),
+        meta={"ros_map": {"origin": list(grid.origin)}},
+        source=str(path),
+    )

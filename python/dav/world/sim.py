@@ -1,0 +1,266 @@
+"""The simulator: a kinematic Dav base in a world with walls, obstacles and walking people.
+
+``Simulator.step(command, dt)`` moves the people, then the robot (limited in speed and
+acceleration), refuses any move that would make the footprint touch a wall, an obstacle or a
+person (the robot stays put and the step is flagged ``collision``), integrates the casters'
+steering angles, reads the encoders (q_dot = B(phi) v plus noise, eq. 2.7), updates dead
+reckoning (eq. 5.16) and returns a laser scan (the latest one between scans, thesis 2.6.2).
+Everything random draws from the simulator's own seeded generator.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from dav import _core
+from dav.body.base import CasterBase
+from dav.world.laser import Laser
+from dav.world.model import Person, World, WorldError
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Speed and acceleration limits (thesis 4.3.1: v in [0, 1] m/s, omega in [-pi/2, pi/2])."""
+
+    v_min: float = 0.0
+    v_max: float = 1.0
+    v_lateral: float = 0.0  # |v_y| allowed; the navigator drives (v, omega) only
+    omega_max: float = math.pi / 2
+    accel: float = 1.0  # m/s^2
+    alpha: float = 2.0 * math.pi  # rad/s^2
+
+
+@dataclass(frozen=True)
+class Footprint:
+    """A rectangle centred on the robot (Dav's base: 700 mm x 700 mm, Table 2.1)."""
+
+    length: float = 0.7
+    width: float = 0.7
+
+    def corners(self, pose) -> np.ndarray:
+        x, y, yaw = pose
+        c, s = math.cos(yaw), math.sin(yaw)
+        hl, hw = self.length / 2, self.width / 2
+        local = ((hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw))
+        return np.array([(x + c * a - s * b, y + s * a + c * b) for a, b in local])
+
+    def distance_to(self, pose, px: float, py: float) -> float:
+        """Distance from a point to the rectangle (0 inside)."""
+        x, y, yaw = pose
+        c, s = math.cos(yaw), math.sin(yaw)
+        dx, dy = px - x, py - y
+        lx, ly = c * dx + s * dy, -s * dx + c * dy
+        ex = max(abs(lx) - self.length / 2, 0.0)
+        ey = max(abs(ly) - self.width / 2, 0.0)
+        return math.hypot(ex, ey)
+
+
+class Walker:
+    """A person walking a polyline at constant speed (back and forth when ``loop``)."""
+
+    def __init__(self, person: Person):
+        path = person.path
+        if person.loop and len(path) > 2 and not np.allclose(path[0], path[-1]):
+            path = np.vstack([path, path[:1]])  # a closed tour
+        elif person.loop and len(path) == 2:
+            path = np.vstack([path, path[:1]])  # there and back
+        self.path = path
+        self.cum = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+        self.person = person
+        self.s = 0.0
+
+    def position(self, s: float) -> tuple[float, float]:
+        total = self.cum[-1]
+        if total == 0:
+            return float(self.path[0, 0]), float(self.path[0, 1])
+        s = s % total if self.person.loop else min(s, total)
+        return (
+            float(np.interp(s, self.cum, self.path[:, 0])),
+            float(np.interp(s, self.cum, self.path[:, 1])),
+        )
+
+
+@dataclass
+class StepResult:
+    scan: np.ndarray  # ranges (n_beams,)
+    q_dot: np.ndarray  # encoder joint rates (8,): phi_dot_1, rho_dot_1, ...
+    phi: np.ndarray  # steering angles (4,)
+    velocity: np.ndarray  # body velocity estimated from the encoders (eq. 5.16)
+    pose: np.ndarray  # true pose (x, y, yaw): for evaluation only
+    odometry: np.ndarray  # dead-reckoned pose
+    collision: bool
+    time: float
+    new_scan: bool = True
+    info: dict = field(default_factory=dict)
+
+
+class Simulator:
+    """See the module docstring. ``seed`` makes every run reproducible."""
+
+    def __init__(
+        self,
+        world: World,
+        *,
+        laser: Laser | None = None,
+        base: CasterBase | None = None,
+        footprint: Footprint | None = None,
+        limits: Limits | None = None,
+        encoder_noise: float = 0.01,
+        seed: int | None = None,
+    ):
+        self.world = world
+        self.laser = laser or Laser()
+        self.base = base or CasterBase()
+        self.footprint = footprint or Footprint()
+        self.limits = limits or Limits()
+        if not encoder_noise >= 0:
+            raise ValueError(f"encoder_noise must be >= 0 (rad/s), got {encoder_noise}")
+        self.encoder_noise = encoder_noise
+        segs = np.ascontiguousarray(world.segments(unknown=True))
+        self.index = _core.SegmentIndexCore(segs, 1.0)
+        self.reset(seed=seed)
+
+    # -- state --------------------------------------------------------------------------------
+
+    def reset(self, pose=None, *, seed: int | None = None) -> StepResult:
+        """Puts the robot at ``pose`` (default: the world's start) and the people at the
+        starts of their paths."""
+        if seed is not None or not hasattr(self, "rng"):
+            self.rng = np.random.default_rng(seed)
+        if pose is None:
+            if self.world.start is None:
+                raise WorldError(f"{self.world.source}: start: the world has no start pose")
+            pose = self.world.start
+        pose = np.array(pose, dtype=np.float64)
+        if pose.shape != (3,) or not np.isfinite(pose).all():
+            raise ValueError(f"pose must be finite (x, y, yaw), got {pose}")
+        self.walkers = [Walker(p) for p in self.world.people]
+        if self.blocked(pose):
+            raise WorldError(
+                f"{self.world.source}: start: the footprint at {tuple(pose)} "
+                "touches a wall, an obstacle or a person"
+            )
+        self.pose = pose
+        self.odometry = pose.copy()
+        self.velocity = np.zeros(3)
+        self.phi = np.zeros(4)
+        self.time = 0.0
+        self._next_scan = 0.0
+        self.scan = self.laser.measure(self.index, self.pose, self.circles(), self.rng)
+        self._next_scan = 1.0 / self.laser.rate_hz
+        return self._result(np.zeros(8), np.zeros(3), False, True)
+
+    def circles(self) -> np.ndarray:
+        out = np.empty((len(self.walkers), 3))
+        for i, w in enumerate(self.walkers):
+            out[i, :2] = w.position(w.s)
+            out[i, 2] = w.person.radius
+        return out
+
+    def blocked(self, pose, circles: np.ndarray | None = None) -> bool:
+        """Would the footprint at ``pose`` touch a wall, an obstacle or a person?"""
+        if self.index.touches_polygon(self.footprint.corners(pose)):
+            return True
+        circles = self.circles() if circles is None else circles
+        return any(self.footprint.distance_to(pose, cx, cy) <= r for cx, cy, r in circles)
+
+    # -- stepping -----------------------------------------------------------------------------
+
+    def _limit(self, command, dt: float) -> np.ndarray:
+        c = np.asarray(command, dtype=np.float64).ravel()
+        if c.shape == (2,):
+            c = np.array([c[0], 0.0, c[1]])
+        if c.shape != (3,) or not np.isfinite(c).all():
+            raise ValueError(
+                f"command must be finite (v, omega) or (v_x, v_y, omega), got {command}"
+            )
+        lim = self.limits
+        target = np.array(
+            [
+                min(max(c[0], lim.v_min), lim.v_max),
+                min(max(c[1], -lim.v_lateral), lim.v_lateral),
+                min(max(c[2], -lim.omega_max), lim.omega_max),
+            ]
+        )
+        step = np.array([lim.accel, lim.accel, lim.alpha]) * dt
+        return self.velocity + np.clip(target - self.velocity, -step, step)
+
+    def _move_people(self, dt: float) -> None:
+        for w in self.walkers:
+            nx, ny = w.position(w.s + w.person.speed * dt)
+            if self.footprint.distance_to(self.pose, nx, ny) > w.person.radius + 0.05:
+                w.s += w.person.speed * dt  # else: wait for the robot to pass
+
+    @staticmethod
+    def _integrate(pose: np.ndarray, v: np.ndarray, dt: float) -> np.ndarray:
+        """Exact pose after moving with constant body velocity v for dt."""
+        x, y, yaw = pose
+        vx, vy, w = v
+        if abs(w) < 1e-9:
+            dx, dy = vx * dt, vy * dt
+        else:
+            s, c = math.sin(w * dt), math.cos(w * dt)
+            dx = (vx * s - vy * (1 - c)) / w
+            dy = (vx * (1 - c) + vy * s) / w
+        cy, sy = math.cos(yaw), math.sin(yaw)
+        return np.array([x + cy * dx - sy * dy, y + sy * dx + cy * dy, yaw + w * dt])
+
+    def step(self, command, dt: float = 0.1) -> StepResult:
+        """Advances the world by dt seconds under the commanded body velocity."""
+        if not (math.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt must be a positive number of seconds, got {dt}")
+        v = self._limit(command, dt)
+        self._move_people(dt)
+        circles = self.circles()
+        # Sub-steps short enough that no wall can be jumped over.
+        reach = math.hypot(v[0], v[1]) * dt + abs(v[2]) * dt * 0.5 * math.hypot(
+            self.footprint.length, self.footprint.width
+        )
+        n_sub = max(1, math.ceil(reach / (0.25 * min(self.footprint.length, self.footprint.width))))
+        collision = False
+        for _ in range(n_sub):
+            candidate = self._integrate(self.pose, v, dt / n_sub)
+            if self.blocked(candidate, circles):
+                collision = True
+                v = np.zeros(3)
+                break
+            self.pose = candidate
+            self.phi = self.base.steer(self.phi, v, dt / n_sub)
+        self.pose[2] = math.remainder(self.pose[2], math.tau)
+        self.velocity = v
+        B = self.base.jacobian(self.phi)
+        q_dot = B @ v
+        if self.encoder_noise > 0:
+            q_dot = q_dot + self.rng.normal(0.0, self.encoder_noise, size=8)
+        estimate = np.linalg.solve(B.T @ B, B.T @ q_dot)
+        self.odometry = self._integrate(self.odometry, estimate, dt)
+        self.time += dt
+        new_scan = self.time + 1e-9 >= self._next_scan
+        if new_scan:
+            self.scan = self.laser.measure(self.index, self.pose, circles, self.rng)
+            self._next_scan += 1.0 / self.laser.rate_hz
+        return self._result(q_dot, estimate, collision, new_scan)
+
+    def _result(self, q_dot, estimate, collision: bool, new_scan: bool) -> StepResult:
+        return StepResult(
+            self.scan.copy(),
+            q_dot,
+            self.phi.copy(),
+            estimate,
+            self.pose.copy(),
+            self.odometry.copy(),
+            collision,
+            self.time,
+            new_scan,
+        )
+
+    def clearance(self, radius: float = 5.0) -> float:
+        """Distance from the footprint to the nearest wall, obstacle or person (approximate:
+        from the footprint's corners and centre to the segments, exact for the people)."""
+        pts = np.vstack([self.footprint.corners(self.pose), self.pose[:2]])
+        walls = min(self.index.clearance(float(px), float(py), radius) for px, py in pts)
+        people = [self.footprint.distance_to(self.pose, cx, cy) - r for cx, cy, r in self.circles()]
+        return min([walls, *people])
