@@ -48,5 +48,34 @@ def experiment(
     )
 
 
+world_app = typer.Typer(help="Worlds: list, show.", no_args_is_help=True)
+app.add_typer(world_app, name="world")
+
+
+@world_app.command("list")
+def world_list() -> None:
+    """Lists the built-in worlds."""
+    from dav.world import builtin_worlds
+
+    for name in builtin_worlds():
+        typer.echo(name)
+
+
+@world_app.command("show")
+def world_show(
+    name: Annotated[str, typer.Argument(help="A built-in world's name or a world file.")],
+    out: Annotated[Path, typer.Option(help="PNG file to write.")] = Path("world.png"),
+) -> None:
+    """Draws a world (walls, obstacles, people, landmarks, start, goals) to a PNG file."""
+    from dav.world import WorldError, load_world
+    from dav.world.draw import show_world
+
+    try:
+        world = load_world(name)
+    except WorldError as e:
+        raise typer.BadParameter(str(e), param_hint="NAME") from None
+    typer.echo(show_world(world, out))
+
+
 if __name__ == "__main__":  # pragma: no cover
     app()
