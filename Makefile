@@ -32,8 +32,8 @@ test-python: $(BUILT)
 lint: $(BUILT)
 	cargo fmt --all --check
 	cargo clippy --release --all-targets -- -D warnings
-	$(VENV)/bin/ruff check python tests bench
-	$(VENV)/bin/ruff format --check python tests bench
+	$(VENV)/bin/ruff check python tests bench tools
+	$(VENV)/bin/ruff format --check python tests bench tools
 
 bench: $(BUILT)
 	$(PY) -m pip install --quiet "river>=0.21"

@@ -32,4 +32,21 @@ def test_unknown_experiment_lists_the_known_ones():
 
 def test_experiment_list():
     result = runner.invoke(app, ["experiment", "list"])
-    assert result.exit_code == 0 and result.output.split() == ["ihdr-cross"]
+    assert result.exit_code == 0 and "ihdr-cross" in result.output.split()
+
+
+def test_world_show_draws_a_png(tmp_path):
+    out = tmp_path / "w.png"
+    result = runner.invoke(app, ["world", "show", "msu-floor2", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_world_show_names_a_bad_world():
+    result = runner.invoke(app, ["world", "show", "atlantis"])
+    assert result.exit_code != 0 and "msu-floor2" in result.output
+
+
+def test_world_list():
+    result = runner.invoke(app, ["world", "list"])
+    assert "unknown-obstacles" in result.output.split()

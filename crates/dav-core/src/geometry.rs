@@ -318,15 +318,34 @@ impl SegmentIndex {
     ) {
         let mut stamp = Stamp::default();
         for (o, &b) in out.iter_mut().zip(bearings) {
-            let a = pose[2] + b;
-            let mut r = self.cast(pose[0], pose[1], a, max_range, &mut stamp);
-            let d = [a.cos(), a.sin()];
-            for c in circles {
-                if let Some(t) = ray_circle([pose[0], pose[1]], d, c) {
-                    r = r.min(t);
+            *o = self.cast(pose[0], pose[1], pose[2] + b, max_range, &mut stamp);
+        }
+        // Each circle can only shadow the beams within its angular extent as seen from the
+        // sensor; bearings are sorted, so those beams form one run found by bisection.
+        let o = [pose[0], pose[1]];
+        for c in circles {
+            let (dx, dy) = (c[0] - o[0], c[1] - o[1]);
+            let dist = dx.hypot(dy);
+            if dist - c[2] >= max_range {
+                continue;
+            }
+            let half = if dist <= c[2] {
+                std::f64::consts::PI
+            } else {
+                (c[2] / dist).asin()
+            };
+            let centre = dy.atan2(dx) - pose[2];
+            for k in -1..=1 {
+                let mid = centre + k as f64 * std::f64::consts::TAU;
+                let lo = bearings.partition_point(|&b| b < mid - half - 1e-12);
+                let hi = bearings.partition_point(|&b| b <= mid + half + 1e-12);
+                for i in lo..hi {
+                    let a = pose[2] + bearings[i];
+                    if let Some(t) = ray_circle(o, [a.cos(), a.sin()], c) {
+                        out[i] = out[i].min(t);
+                    }
                 }
             }
-            *o = r;
         }
     }
 
@@ -468,6 +487,27 @@ mod tests {
                 (got - brute).abs() < 1e-9,
                 "{got} vs {brute} from ({x}, {y}) at {a}"
             );
+        }
+    }
+
+    #[test]
+    fn scans_see_circles_only_where_they_are() {
+        let idx = box_world();
+        let step = std::f64::consts::PI / 360.0;
+        let bearings: Vec<f64> = (0..361)
+            .map(|i| -std::f64::consts::FRAC_PI_2 + i as f64 * step)
+            .collect();
+        let circles = [[6.0, 1.5, 0.5]];
+        let mut out = vec![0.0; 361];
+        idx.scan([2.0, 1.5, 0.0], &bearings, 50.0, &circles, &mut out);
+        // Straight ahead hits the circle's near side; brute force agrees on every beam.
+        assert!((out[180] - 3.5).abs() < 1e-12);
+        let mut st = Stamp::default();
+        for (i, &b) in bearings.iter().enumerate() {
+            let d = [b.cos(), b.sin()];
+            let circle = ray_circle([2.0, 1.5], d, &circles[0]).unwrap_or(f64::INFINITY);
+            let want = idx.cast(2.0, 1.5, b, 50.0, &mut st).min(circle);
+            assert!((out[i] - want).abs() < 1e-12, "beam {i}");
         }
     }
 

@@ -26,7 +26,9 @@ Odometry inverts it by least squares, v = (B^T B)^-1 B^T q_dot (eq. 5.16).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -45,7 +47,7 @@ class CasterBase:
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"CasterBase.{name} must be a positive length, got {value}")
 
-    @property
+    @cached_property
     def pivots(self) -> np.ndarray:
         """Pivot positions p_i (4 x 2) in the robot frame."""
         a = self.a
@@ -72,22 +74,21 @@ class CasterBase:
 
         The casters trail their pivots with a time constant b / |v_p| (50 ms at 1 m/s), far
         shorter than a 10 Hz control step, so the integration takes midpoint steps of at most
-        a fifth of it.
+        half of it.
         """
-        phi = np.asarray(phi, dtype=np.float64)
         vx, vy, w = (float(c) for c in v)
-        px, py = self.pivots.T
-        vpx, vpy = vx - w * py, vy + w * px
-        speed = float(np.max(np.hypot(vpx, vpy))) + abs(w) * self.b
-        n = max(1, int(np.ceil(dt * speed / (0.2 * self.b))))
-        h = dt / n
-
-        def rate(ph):
-            return (-np.sin(ph) * vpx + np.cos(ph) * vpy) / self.b - w
-
-        for _ in range(n):
-            phi = phi + h * rate(phi + 0.5 * h * rate(phi))
-        return np.remainder(phi + np.pi, 2 * np.pi) - np.pi
+        out = np.empty(4)
+        for i, ((px, py), ph) in enumerate(
+            zip(self.pivots.tolist(), np.asarray(phi).tolist(), strict=True)
+        ):
+            vpx, vpy = vx - w * py, vy + w * px
+            n = max(1, math.ceil(dt * (math.hypot(vpx, vpy) + abs(w) * self.b) / (0.5 * self.b)))
+            h = dt / n
+            for _ in range(n):
+                mid = ph + 0.5 * h * ((-math.sin(ph) * vpx + math.cos(ph) * vpy) / self.b - w)
+                ph += h * ((-math.sin(mid) * vpx + math.cos(mid) * vpy) / self.b - w)
+            out[i] = math.remainder(ph, math.tau)
+        return out
 
     def body_velocity(self, phi: np.ndarray, q_dot: np.ndarray) -> np.ndarray:
         """Least-squares body velocity from joint rates, v = (B^T B)^-1 B^T q_dot (eq. 5.16)."""

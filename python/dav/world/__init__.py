@@ -22,3 +22,7 @@ __all__ = [
     "load_world",
     "parse_world",
 ]
+
+from dav.world.env import register as _register  # noqa: E402
+
+_register()

@@ -17,10 +17,21 @@ def draw_world(ax, world: World, *, people_at: np.ndarray | None = None) -> None
     for w in world.walls:
         ax.plot(w[:, 0], w[:, 1], color="black", lw=1.2)
     for ob in world.obstacles:
-        ax.add_patch(PolygonPatch(ob.polygon, closed=True, facecolor="0.6" if ob.known else "none",
-                                  edgecolor="0.3", hatch=None if ob.known else "///", lw=0.8))
-    circles = people_at if people_at is not None else np.array(
-        [[*p.path[0], p.radius] for p in world.people]).reshape(-1, 3)
+        ax.add_patch(
+            PolygonPatch(
+                ob.polygon,
+                closed=True,
+                facecolor="0.6" if ob.known else "none",
+                edgecolor="0.3",
+                hatch=None if ob.known else "///",
+                lw=0.8,
+            )
+        )
+    circles = (
+        people_at
+        if people_at is not None
+        else np.array([[*p.path[0], p.radius] for p in world.people]).reshape(-1, 3)
+    )
     for cx, cy, r in circles:
         ax.add_patch(Circle((cx, cy), r, facecolor="tab:orange", edgecolor="none", alpha=0.8))
     if len(world.landmarks):
@@ -46,8 +57,9 @@ def draw_scan(ax, pose, ranges: np.ndarray, bearings: np.ndarray, max_range: flo
     x, y, yaw = pose
     hit = ranges < max_range
     a = yaw + bearings
-    ax.scatter(x + ranges[hit] * np.cos(a[hit]), y + ranges[hit] * np.sin(a[hit]), s=1.5,
-               color="tab:red")
+    ax.scatter(
+        x + ranges[hit] * np.cos(a[hit]), y + ranges[hit] * np.sin(a[hit]), s=1.5, color="tab:red"
+    )
 
 
 def draw_trajectory(ax, poses: np.ndarray, **kw) -> None:

@@ -44,6 +44,9 @@ def _mark_segments(occ: np.ndarray, segs: np.ndarray, res: float, origin) -> Non
         t = np.linspace(0.0, 1.0, n)
         col = np.floor((x0 + t * (x1 - x0) - origin[0]) / res).astype(int)
         row = np.floor((y0 + t * (y1 - y0) - origin[1]) / res).astype(int)
+        # A wall on the far edge of the map belongs to the last cell.
+        col[col == occ.shape[1]] -= 1
+        row[row == occ.shape[0]] -= 1
         ok = (row >= 0) & (row < occ.shape[0]) & (col >= 0) & (col < occ.shape[1])
         occ[row[ok], col[ok]] = True
 

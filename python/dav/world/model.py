@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 import shapely
 import yaml
+from shapely.validation import explain_validity
 
 METADATA_KEYS = frozenset({"meta", "barn"})
 REQUIRED = ("name", "size")
@@ -64,6 +65,7 @@ class World:
     start: tuple[float, float, float] | None = None
     goals: dict[str, tuple[float, float]] = field(default_factory=dict)
     meta: dict[str, Any] = field(default_factory=dict)
+    benchmarks: dict[str, Any] = field(default_factory=dict)  # e.g. the BARN block
     source: str = "<memory>"
 
     def segments(self, *, unknown: bool = True) -> np.ndarray:
@@ -93,6 +95,12 @@ class _Place:
 def _record_lines(node: yaml.Node, key: str, place: _Place) -> None:
     place.lines[key] = node.start_mark.line + 1
     if isinstance(node, yaml.MappingNode):
+        names = [str(k.value) for k, _ in node.value]
+        for k, _ in node.value:
+            if names.count(str(k.value)) > 1:
+                full = f"{key}.{k.value}" if key else str(k.value)
+                place.lines[full] = k.start_mark.line + 1
+                raise place.error(full, "duplicate key")
         for k, v in node.value:
             _record_lines(v, f"{key}.{k.value}" if key else str(k.value), place)
     elif isinstance(node, yaml.SequenceNode):
@@ -142,7 +150,7 @@ def _obstacle(item: Any, key: str, place: _Place) -> Obstacle:
         poly = poly[:-1]
     shape = shapely.Polygon(poly)
     if not shape.is_valid:
-        reason = shapely.validation.explain_validity(shape)
+        reason = explain_validity(shape)
         raise place.error(f"{key}.polygon", f"not a simple polygon ({reason})")
     if shape.area <= 0:
         raise place.error(f"{key}.polygon", "polygon has no area")
@@ -200,9 +208,22 @@ def world_from_dict(doc: Any, place: _Place) -> World:
     if not isinstance(goals_doc, dict):
         raise place.error("goals", "expected a mapping of names to [x, y]")
     goals = {str(k): _numbers(v, f"goals.{k}", place, 2) for k, v in goals_doc.items()}
-    meta = {k: doc[k] for k in METADATA_KEYS if k in doc}
+    meta = doc.get("meta") or {}
+    if not isinstance(meta, dict):
+        raise place.error("meta", "expected a mapping")
+    benchmarks = {k: doc[k] for k in METADATA_KEYS - {"meta"} if k in doc}
     return World(
-        doc["name"], size, walls, obstacles, people, landmarks, start, goals, meta, place.source
+        doc["name"],
+        size,
+        walls,
+        obstacles,
+        people,
+        landmarks,
+        start,
+        goals,
+        meta,
+        benchmarks,
+        place.source,
     )
 
 

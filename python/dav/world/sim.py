@@ -14,6 +14,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import shapely
 
 from dav import _core
 from dav.body.base import CasterBase
@@ -47,40 +48,62 @@ class Footprint:
         local = ((hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw))
         return np.array([(x + c * a - s * b, y + s * a + c * b) for a, b in local])
 
-    def distance_to(self, pose, px: float, py: float) -> float:
-        """Distance from a point to the rectangle (0 inside)."""
+    def distance_to(self, pose, px, py):
+        """Distance from points (scalars or arrays) to the rectangle (0 inside)."""
         x, y, yaw = pose
         c, s = math.cos(yaw), math.sin(yaw)
         dx, dy = px - x, py - y
         lx, ly = c * dx + s * dy, -s * dx + c * dy
-        ex = max(abs(lx) - self.length / 2, 0.0)
-        ey = max(abs(ly) - self.width / 2, 0.0)
-        return math.hypot(ex, ey)
+        ex = np.maximum(np.abs(lx) - self.length / 2, 0.0)
+        ey = np.maximum(np.abs(ly) - self.width / 2, 0.0)
+        return np.hypot(ex, ey)
 
 
-class Walker:
-    """A person walking a polyline at constant speed (back and forth when ``loop``)."""
+class Crowd:
+    """People walking polylines at constant speeds (a closed tour, or there and back for a
+    two-point path, when ``loop``; otherwise to the end and stop), all updated at once."""
 
-    def __init__(self, person: Person):
-        path = person.path
-        if person.loop and len(path) > 2 and not np.allclose(path[0], path[-1]):
-            path = np.vstack([path, path[:1]])  # a closed tour
-        elif person.loop and len(path) == 2:
-            path = np.vstack([path, path[:1]])  # there and back
-        self.path = path
-        self.cum = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
-        self.person = person
-        self.s = 0.0
+    def __init__(self, people: tuple[Person, ...]):
+        paths = []
+        for p in people:
+            path = p.path
+            if p.loop and (len(path) == 2 or not np.allclose(path[0], path[-1])):
+                path = np.vstack([path, path[:1]])
+            paths.append(path)
+        n = len(paths)
+        m = max([len(p) for p in paths] + [2])
+        self.points = np.zeros((n, m, 2))
+        self.cum = np.full((n, m), np.inf)
+        for i, path in enumerate(paths):
+            self.points[i, : len(path)] = path
+            self.points[i, len(path) :] = path[-1]
+            self.cum[i, : len(path)] = np.concatenate(
+                [[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))]
+            )
+        self.total = np.array([c[np.isfinite(c)][-1] for c in self.cum]) if n else np.zeros(0)
+        self.loop = np.array([p.loop for p in people], dtype=bool)
+        self.speed = np.array([p.speed for p in people])
+        self.radius = np.array([p.radius for p in people])
+        self.s = np.zeros(n)
+        self.xy = self.positions()
 
-    def position(self, s: float) -> tuple[float, float]:
-        total = self.cum[-1]
-        if total == 0:
-            return float(self.path[0, 0]), float(self.path[0, 1])
-        s = s % total if self.person.loop else min(s, total)
-        return (
-            float(np.interp(s, self.cum, self.path[:, 0])),
-            float(np.interp(s, self.cum, self.path[:, 1])),
-        )
+    def __len__(self) -> int:
+        return len(self.s)
+
+    def positions(self, s: np.ndarray | None = None) -> np.ndarray:
+        """(n, 2) positions at arc lengths s (default: the current ones)."""
+        s = self.s if s is None else s
+        total = np.where(self.total > 0, self.total, 1.0)
+        s = np.where(self.loop, np.mod(s, total), np.minimum(s, self.total))
+        k = np.clip((self.cum <= s[:, None]).sum(axis=1) - 1, 0, self.cum.shape[1] - 2)
+        rows = np.arange(len(s))
+        c0, c1 = self.cum[rows, k], self.cum[rows, k + 1]
+        span = np.where(np.isfinite(c1) & (c1 > c0), c1 - c0, 1.0)
+        t = np.clip((s - c0) / span, 0.0, 1.0)[:, None]
+        return self.points[rows, k] + t * (self.points[rows, k + 1] - self.points[rows, k])
+
+    def circles(self) -> np.ndarray:
+        return np.column_stack([self.xy, self.radius])
 
 
 @dataclass
@@ -121,6 +144,7 @@ class Simulator:
         self.encoder_noise = encoder_noise
         segs = np.ascontiguousarray(world.segments(unknown=True))
         self.index = _core.SegmentIndexCore(segs, 1.0)
+        self.solid = shapely.union_all([shapely.Polygon(o.polygon) for o in world.obstacles])
         self.reset(seed=seed)
 
     # -- state --------------------------------------------------------------------------------
@@ -137,10 +161,12 @@ class Simulator:
         pose = np.array(pose, dtype=np.float64)
         if pose.shape != (3,) or not np.isfinite(pose).all():
             raise ValueError(f"pose must be finite (x, y, yaw), got {pose}")
-        self.walkers = [Walker(p) for p in self.world.people]
-        if self.blocked(pose):
+        self.crowd = Crowd(self.world.people)
+        inside = not self.solid.is_empty and shapely.contains_xy(self.solid, *pose[:2])
+        if inside or self.blocked(pose):
+            where = tuple(round(float(v), 3) for v in pose)
             raise WorldError(
-                f"{self.world.source}: start: the footprint at {tuple(pose)} "
+                f"{self.world.source}: start: the footprint at {where} "
                 "touches a wall, an obstacle or a person"
             )
         self.pose = pose
@@ -154,18 +180,19 @@ class Simulator:
         return self._result(np.zeros(8), np.zeros(3), False, True)
 
     def circles(self) -> np.ndarray:
-        out = np.empty((len(self.walkers), 3))
-        for i, w in enumerate(self.walkers):
-            out[i, :2] = w.position(w.s)
-            out[i, 2] = w.person.radius
-        return out
+        """The people as (cx, cy, r) rows."""
+        return self.crowd.circles()
 
     def blocked(self, pose, circles: np.ndarray | None = None) -> bool:
         """Would the footprint at ``pose`` touch a wall, an obstacle or a person?"""
         if self.index.touches_polygon(self.footprint.corners(pose)):
             return True
         circles = self.circles() if circles is None else circles
-        return any(self.footprint.distance_to(pose, cx, cy) <= r for cx, cy, r in circles)
+        if not len(circles):
+            return False
+        return bool(
+            np.any(self.footprint.distance_to(pose, circles[:, 0], circles[:, 1]) <= circles[:, 2])
+        )
 
     # -- stepping -----------------------------------------------------------------------------
 
@@ -189,10 +216,15 @@ class Simulator:
         return self.velocity + np.clip(target - self.velocity, -step, step)
 
     def _move_people(self, dt: float) -> None:
-        for w in self.walkers:
-            nx, ny = w.position(w.s + w.person.speed * dt)
-            if self.footprint.distance_to(self.pose, nx, ny) > w.person.radius + 0.05:
-                w.s += w.person.speed * dt  # else: wait for the robot to pass
+        """People step on, except those who would come within 5 cm of the robot: they wait."""
+        crowd = self.crowd
+        if not len(crowd):
+            return
+        ahead = crowd.s + crowd.speed * dt
+        nxt = crowd.positions(ahead)
+        free = self.footprint.distance_to(self.pose, nxt[:, 0], nxt[:, 1]) > crowd.radius + 0.05
+        crowd.s = np.where(free, ahead, crowd.s)
+        crowd.xy = np.where(free[:, None], nxt, crowd.xy)
 
     @staticmethod
     def _integrate(pose: np.ndarray, v: np.ndarray, dt: float) -> np.ndarray:
@@ -262,5 +294,6 @@ class Simulator:
         from the footprint's corners and centre to the segments, exact for the people)."""
         pts = np.vstack([self.footprint.corners(self.pose), self.pose[:2]])
         walls = min(self.index.clearance(float(px), float(py), radius) for px, py in pts)
-        people = [self.footprint.distance_to(self.pose, cx, cy) - r for cx, cy, r in self.circles()]
-        return min([walls, *people])
+        c = self.circles()
+        people = self.footprint.distance_to(self.pose, c[:, 0], c[:, 1]) - c[:, 2]
+        return float(min(walls, people.min())) if len(c) else walls

@@ -1,0 +1,132 @@
+"""World files: the format, its errors, built-in worlds, the BARN worlds, ROS maps."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from dav.world import WorldError, builtin_worlds, load_world, parse_world
+from dav.world.grid import rasterise
+from dav.world.rosmap import read_ros_map
+from dav.world.sim import Simulator
+
+BARN = Path(__file__).resolve().parents[3] / "shared" / "benchmarks" / "barn" / "worlds"
+
+BOX = """\
+name: box
+size: [10.0, 6.0]
+walls: [[[0, 0], [10, 0], [10, 6], [0, 6], [0, 0]]]
+obstacles:
+  - {polygon: [[6, 2], [7, 2], [7, 3], [6, 3]], known: false}
+start: [2.0, 1.5, 0.0]
+goals: {G1: [9.0, 3.0]}
+"""
+
+
+def test_a_world_round_trips_its_fields():
+    w = parse_world(BOX, "box.yaml")
+    assert w.size == (10.0, 6.0) and w.start == (2.0, 1.5, 0.0) and w.goals == {"G1": (9.0, 3.0)}
+    assert w.segments().shape == (4 + 4, 4)
+    assert w.segments(unknown=False).shape == (4, 4)
+
+
+@pytest.mark.parametrize(
+    ("change", "match"),
+    [
+        (("size: [10.0, 6.0]", "size: [10.0, 'wide']"), r"box.yaml:2: size: expected 2 finite"),
+        (("name: box\n", ""), r"box.yaml: name: missing required key"),
+        (
+            ("[[6, 2], [7, 2], [7, 3], [6, 3]]", "[[6, 2], [7, 3], [7, 2], [6, 3]]"),
+            r"box.yaml:5: obstacles\[0\].polygon: not a simple polygon \(Self-intersection",
+        ),
+        (("known: false", "known: maybe"), r"obstacles\[0\].known: expected true or false"),
+        (("goals:", "colour: red\ngoals:"), r"colour: unknown key"),
+        (("size", "size: [1, 2]\nsize"), r"not valid YAML|size"),
+    ],
+)
+def test_bad_worlds_are_named_by_file_line_and_key(change, match):
+    with pytest.raises(WorldError, match=match):
+        parse_world(BOX.replace(*change), "box.yaml")
+
+
+def test_a_start_inside_an_obstacle_is_refused(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text(BOX.replace("start: [2.0, 1.5, 0.0]", "start: [6.5, 2.5, 0.0]"))
+    with pytest.raises(WorldError, match=r"bad.yaml: start: the footprint at \(6.5, 2.5, 0.0\)"):
+        Simulator(load_world(path))
+
+
+def test_every_builtin_world_loads_and_its_start_is_free():
+    names = builtin_worlds()
+    assert {
+        "msu-floor2",
+        "msu-floor3",
+        "scenarios-16",
+        "corridor-obstacles",
+        "unknown-obstacles",
+        "planner-30x25",
+        "corner-37x24",
+        "crowd",
+    } <= set(names)
+    for name in names:
+        w = load_world(name)
+        sim = Simulator(w, seed=0)
+        assert sim.clearance() > 0.0, name
+    scen = load_world("scenarios-16").meta["scenarios"]
+    assert len(scen) == 16
+    w = load_world("unknown-obstacles")
+    assert w.start == (4.8, 3.0, 0.0) and w.goals["G3"] == (18.6, 27.6)
+    assert all(not ob.known for ob in w.obstacles)
+
+
+@pytest.mark.skipif(not BARN.exists(), reason="shared/benchmarks/barn is not beside the repo")
+def test_all_300_barn_worlds_load():
+    files = sorted(BARN.glob("*.yaml"))
+    assert len(files) == 300
+    for f in files:
+        w = load_world(f)
+        assert w.benchmarks["barn"] and len(w.obstacles) > 100 and w.goals
+
+
+def test_unknown_world_names_the_built_in_ones():
+    with pytest.raises(WorldError, match="built-in: .*msu-floor2"):
+        load_world("nonesuch")
+
+
+def test_rasterise_marks_walls_and_respects_the_unknown_flag():
+    w = parse_world(BOX)
+    prior = rasterise(w, 0.1)
+    truth = rasterise(w, 0.1, unknown=True)
+    assert prior.shape == (60, 100)
+    assert prior.occupied[0, :].all() and prior.occupied[:, 0].all() and prior.occupied[-1].all()
+    assert not prior.occupied[25, 65] and truth.occupied[25, 65]  # inside the unknown box
+    assert not truth.occupied[15, 20]  # free floor near the start
+    # The box covers 1 m^2 = 100 cells, plus the cells its edges touch.
+    extra = truth.occupied.sum() - prior.occupied.sum()
+    assert 100 <= extra <= 144
+
+
+def test_ros_map_server_maps_are_read(tmp_path):
+    pixels = np.full((20, 30), 254, dtype=np.uint8)  # free
+    pixels[0, :] = 0  # top row occupied (image row 0 is the map's top)
+    pixels[:, 29] = 0
+    Image.fromarray(pixels).save(tmp_path / "map.pgm")
+    (tmp_path / "map.yaml").write_text(
+        "image: map.pgm\nresolution: 0.05\norigin: [-1.0, -2.0, 0.0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
+    grid = read_ros_map(tmp_path / "map.yaml")
+    assert grid.shape == (20, 30) and grid.origin == (-1.0, -2.0)
+    assert grid.occupied[19, :].all() and grid.occupied[:, 29].all()
+    assert grid.occupied.sum() == 30 + 20 - 1
+    world = load_world(tmp_path / "map.yaml")
+    assert world.size == pytest.approx((1.5, 1.0))
+    back = rasterise(world, 0.05)
+    assert back.occupied[19, 5] and back.occupied[5, 29] and not back.occupied[5, 5]
+
+
+def test_ros_map_errors_name_the_key(tmp_path):
+    (tmp_path / "m.yaml").write_text("image: missing.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n")
+    with pytest.raises(WorldError, match="image: cannot read"):
+        load_world(tmp_path / "m.yaml")

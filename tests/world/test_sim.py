@@ -1,0 +1,155 @@
+"""The simulator: laser ranges, collisions, people, odometry, limits, the Gymnasium env."""
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+from dav.world import parse_world
+from dav.world.laser import Laser
+from dav.world.sim import Limits, Simulator
+
+BOX = """\
+name: box
+size: [10.0, 6.0]
+walls: [[[0, 0], [10, 0], [10, 6], [0, 6], [0, 0]]]
+start: [2.0, 1.5, 0.0]
+goals: {G1: [9.0, 3.0]}
+"""
+
+
+def sim(text=BOX, **kw):
+    kw.setdefault("laser", Laser(noise_sd=0.0))
+    kw.setdefault("encoder_noise", 0.0)
+    return Simulator(parse_world(text, "box.yaml"), seed=0, **kw)
+
+
+def test_scan_ranges_match_hand_computed_distances_in_a_box():
+    s = sim()
+    scan = s.reset().scan
+    assert scan.shape == (361,)
+    assert scan[180] == pytest.approx(8.0)  # straight ahead to x = 10
+    assert scan[360] == pytest.approx(4.5)  # +90 deg, left, to y = 6
+    assert scan[0] == pytest.approx(1.5)  # -90 deg, right, to y = 0
+    assert scan[270] == pytest.approx(4.5 * math.sqrt(2))  # +45 deg hits the top wall
+    assert scan[90] == pytest.approx(1.5 * math.sqrt(2))  # -45 deg hits the bottom wall
+
+
+def test_max_range_noise_and_dropouts():
+    s = sim(laser=Laser(max_range=5.0, noise_sd=0.0))
+    assert s.reset().scan[180] == 5.0
+    s = sim(laser=Laser(noise_sd=0.05, dropout=0.2))
+    scans = np.array([s.step((0.0, 0.0)).scan for _ in range(80)])
+    assert np.mean(scans == 50.0) == pytest.approx(0.2, abs=0.03)
+    kept = scans[:, 180][scans[:, 180] < 50]
+    assert np.std(kept) == pytest.approx(0.05, rel=0.3)
+
+
+def test_scans_come_at_the_laser_rate_and_are_reused_between():
+    s = sim()
+    flags = [s.step((0.0, 0.0), 0.1).new_scan for _ in range(50)]
+    assert sum(flags) == 40  # 8 Hz under a 10 Hz cycle
+
+
+def test_driving_into_a_wall_stops_at_contact_and_flags_a_collision():
+    s = sim()
+    xs = []
+    for _ in range(200):
+        r = s.step((1.0, 0.0))
+        xs.append(r.pose[0])
+        if r.collision:
+            break
+    assert r.collision
+    assert max(xs) <= 10.0 - 0.35 + 1e-9
+    assert max(xs) > 10.0 - 0.35 - 0.06  # within one sub-step of the wall
+    assert s.step((1.0, 0.0)).collision  # still pressing on it
+
+
+def test_people_walk_their_paths_and_wait_for_the_robot():
+    text = BOX + "people:\n  - {path: [[4, 5], [4, 1]], speed: 0.5, radius: 0.25, loop: false}\n"
+    s = sim(text)
+    s.reset(pose=(8.0, 3.0, 0.0))
+    for _ in range(20):
+        s.step((0.0, 0.0))
+    np.testing.assert_allclose(s.circles()[0, :2], [4.0, 4.0], atol=1e-9)  # 2 s at 0.5 m/s
+    s.reset(pose=(4.0, 2.0, 0.0))  # the robot stands on the person's path
+    for _ in range(100):
+        s.step((0.0, 0.0))
+    cx, cy, r = s.circles()[0]
+    assert s.footprint.distance_to(s.pose, cx, cy) > r
+    assert cy == pytest.approx(2.0 + 0.35 + 0.25, abs=0.06)
+
+
+def test_walking_into_a_person_is_a_collision():
+    text = BOX + "people:\n  - {path: [[6, 1.5]], speed: 0.5, radius: 0.3}\n"
+    s = sim(text)
+    assert any(s.step((1.0, 0.0)).collision for _ in range(60))
+    assert s.pose[0] <= 6.0 - 0.3 - 0.35 + 1e-9
+
+
+@pytest.mark.parametrize("command", [(0.5, 0.0), (0.5, 0.5)])
+def test_noise_free_odometry_follows_the_true_pose(command):
+    s = sim(limits=Limits(accel=100.0, alpha=100.0))
+    s.reset(pose=(5.0, 3.0, 0.0))
+    for _ in range(40):
+        r = s.step(command)
+    assert not r.collision
+    np.testing.assert_allclose(r.odometry, r.pose, atol=1e-9)
+    if command[1]:  # a circle of radius v / omega = 1 m around (5, 4)
+        assert math.hypot(r.pose[0] - 5.0, r.pose[1] - 4.0) == pytest.approx(1.0, abs=1e-9)
+    else:
+        np.testing.assert_allclose(r.pose, [7.0, 3.0, 0.0], atol=1e-9)
+
+
+def test_dead_reckoning_drifts_with_encoder_noise():
+    s = sim(encoder_noise=0.05)
+    s.reset(pose=(1.0, 3.0, 0.0))
+    errors = []
+    for _ in range(150):
+        r = s.step((0.5, 0.0))
+        errors.append(np.hypot(*(r.odometry[:2] - r.pose[:2])))
+    assert 0 < np.mean(errors[:20]) < np.mean(errors[100:]) < 0.5
+
+
+def test_limits_clip_speed_and_acceleration():
+    s = sim()
+    s.reset(pose=(2.0, 3.0, 0.0))
+    r = s.step((5.0, 9.0))
+    np.testing.assert_allclose(s.velocity, [0.1, 0.0, 0.2 * math.pi])  # 1 m/s^2, 2 pi rad/s^2
+    for _ in range(20):
+        s.step((5.0, 9.0))
+    np.testing.assert_allclose(s.velocity, [1.0, 0.0, math.pi / 2])
+    assert r.velocity.shape == (3,)
+    with pytest.raises(ValueError, match="command must be finite"):
+        s.step((np.nan, 0.0))
+    with pytest.raises(ValueError, match="dt must be"):
+        s.step((0.1, 0.0), dt=0.0)
+
+
+def test_same_seed_same_run():
+    a, b = (Simulator(parse_world(BOX), seed=3) for _ in range(2))
+    for _ in range(30):
+        ra, rb = a.step((0.3, 0.1)), b.step((0.3, 0.1))
+    np.testing.assert_array_equal(ra.scan, rb.scan)
+    np.testing.assert_array_equal(ra.odometry, rb.odometry)
+
+
+def test_navigate_env_passes_the_gymnasium_checker_and_renders():
+    env = gym.make("dav/Navigate-v0", world=parse_world(BOX), render_mode="rgb_array")
+    check_env(env.unwrapped, skip_render_check=False)
+    obs, info = env.reset(seed=5)
+    assert obs["scan"].shape == (361,)
+    assert obs["heading"][0] == pytest.approx(math.atan2(1.5, 7.0))
+    frame = env.render()
+    assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8
+    total = 0.0
+    for _ in range(200):
+        obs, reward, terminated, truncated, info = env.step(
+            np.array([1.0, 0.6 * obs["heading"][0]])
+        )
+        total += reward
+        if terminated:
+            break
+    assert info["arrived"] and total > 10.0
