@@ -36,10 +36,11 @@ lint: $(BUILT)
 	$(VENV)/bin/ruff format --check python tests bench tools
 
 bench: $(BUILT)
-	$(PY) -m pip install --quiet "river>=0.21"
-	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 $(PY) bench/ihdr_cross.py
-	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 $(PY) bench/ccipca.py
+	$(PY) -m pip install --quiet "river>=0.21" "ir-sim>=2"
+	$(PY) bench/ihdr_cross.py
+	$(PY) bench/ccipca.py
 	$(PY) bench/ihdr_scaling.py
+	$(PY) bench/sim.py
 
 clean:
 	rm -rf $(VENV) target results
