@@ -1,0 +1,43 @@
+"""The context vector of eq. 5.1: normalisation by amnesic means and scatters."""
+
+import numpy as np
+import pytest
+
+from dav.learn import Amnesic
+from dav.nav.context import Context, RunningScatter
+
+PLAIN = Amnesic(n1=1e12, n2=2e12, b=0.0, d=1.0)  # no amnesia: batch statistics
+
+
+def test_running_scatter_is_the_root_trace_of_the_covariance():
+    rng = np.random.default_rng(0)
+    U = rng.normal([1.0, -2.0, 3.0], [1.0, 2.0, 3.0], size=(20000, 3))
+    s = RunningScatter(3, PLAIN)
+    for u in U:
+        s.update(u)
+    np.testing.assert_allclose(s.mean, U.mean(axis=0), atol=1e-9)
+    assert s.scale == pytest.approx(np.sqrt(np.trace(np.cov(U.T))), rel=0.01)
+
+
+def test_context_parts_are_centred_and_scaled():
+    rng = np.random.default_rng(1)
+    ctx = Context(n_ranges=5, amnesic=PLAIN)
+    samples = [
+        (rng.uniform(0, 10, 5), rng.uniform(0, 1, 2), rng.uniform(-3, 3)) for _ in range(5000)
+    ]
+    for z, v, th in samples:
+        ctx.update(z, v, th)
+    X = np.array([ctx.vector(z, v, th) for z, v, th in samples])
+    assert X.shape == (5000, 8)
+    np.testing.assert_allclose(X.mean(axis=0), 0.0, atol=1e-9)
+    # each part has unit scatter: sqrt of the summed variances of its components
+    for part in (slice(0, 5), slice(5, 7), slice(7, 8)):
+        assert np.sqrt(X[:, part].var(axis=0).sum()) == pytest.approx(1.0, rel=0.01)
+
+
+def test_bad_parts_are_named():
+    ctx = Context(n_ranges=4)
+    with pytest.raises(ValueError, match="part r must have shape"):
+        ctx.vector(np.zeros(3), np.zeros(2), 0.0)
+    with pytest.raises(ValueError, match="part v contains NaN"):
+        ctx.update(np.zeros(4), np.array([np.nan, 0.0]), 0.0)
