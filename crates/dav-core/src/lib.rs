@@ -3,6 +3,7 @@
 //! * [`amnesic`]: the amnesic averages of thesis eqs. 3.11-3.13.
 //! * [`ccipca`]: candid covariance-free incremental PCA (thesis 3.5.2).
 //! * [`geometry`]: segment index, laser ray casting, footprint collision (the world).
+//! * [`planner`]: grid planning with local re-planning (thesis 5.3.3-5.3.4).
 //! * [`ihdr`]: incremental hierarchical discriminant regression (thesis 3.5.3, appendix A).
 
 pub mod amnesic;
@@ -10,6 +11,7 @@ pub mod ccipca;
 pub mod geometry;
 pub mod ihdr;
 pub mod linalg;
+pub mod planner;
 
 /// Every failure a caller can cause; the bindings turn each into a Python `ValueError`.
 #[derive(Debug, thiserror::Error)]

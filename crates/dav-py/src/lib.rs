@@ -7,6 +7,7 @@ use dav_core::amnesic::{Amnesic, AmnesicScatter};
 use dav_core::ccipca::Ccipca;
 use dav_core::geometry::SegmentIndex;
 use dav_core::ihdr::{IhdrParams, LeafModel, Tree};
+use dav_core::planner::{CostToGo, Grid};
 use dav_core::Error;
 use numpy::{
     PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
@@ -411,6 +412,149 @@ impl SegmentIndexCore {
     }
 }
 
+/// An occupancy grid with its cost-to-go toward a goal (thesis 5.3.3).
+#[pyclass(module = "dav._core")]
+struct GridPlannerCore {
+    grid: Grid,
+    ctg: Option<CostToGo>,
+    goal: usize,
+}
+
+impl GridPlannerCore {
+    fn cell(&self, row: usize, col: usize) -> PyResult<usize> {
+        if row >= self.grid.ny || col >= self.grid.nx {
+            return Err(PyValueError::new_err(format!(
+                "cell ({row}, {col}) is outside the {} x {} grid",
+                self.grid.ny, self.grid.nx
+            )));
+        }
+        Ok(row * self.grid.nx + col)
+    }
+
+    fn ctg(&self) -> PyResult<&CostToGo> {
+        self.ctg
+            .as_ref()
+            .ok_or_else(|| PyValueError::new_err("no plan yet: call plan(row, col) first"))
+    }
+}
+
+#[pymethods]
+impl GridPlannerCore {
+    #[new]
+    fn new(
+        cell_cost: PyReadonlyArray2<'_, f64>,
+        blocked: PyReadonlyArray2<'_, bool>,
+        beta: f64,
+        gamma: f64,
+    ) -> PyResult<Self> {
+        let shape = cell_cost.shape();
+        if blocked.shape() != shape {
+            return Err(PyValueError::new_err(format!(
+                "costs {:?} and blocked {:?} differ in shape",
+                shape,
+                blocked.shape()
+            )));
+        }
+        let blocked = blocked
+            .as_slice()
+            .map_err(|_| PyValueError::new_err("blocked must be C-contiguous"))?
+            .to_vec();
+        let grid = Grid::new(
+            shape[1],
+            shape[0],
+            slice2(&cell_cost, "cell_cost")?.to_vec(),
+            blocked,
+            beta,
+            gamma,
+        )
+        .map_err(err)?;
+        Ok(GridPlannerCore {
+            grid,
+            ctg: None,
+            goal: 0,
+        })
+    }
+
+    /// Full-grid plan toward the goal cell.
+    fn plan(&mut self, py: Python<'_>, row: usize, col: usize) -> PyResult<()> {
+        let goal = self.cell(row, col)?;
+        let grid = &self.grid;
+        self.ctg = Some(py.detach(|| grid.plan(goal)).map_err(err)?);
+        self.goal = goal;
+        Ok(())
+    }
+
+    /// Marks cells blocked (e.g. obstacles just seen) and sets their costs; the plan is kept
+    /// until `plan` or `replan` is called.
+    fn update(
+        &mut self,
+        cell_cost: PyReadonlyArray2<'_, f64>,
+        blocked: PyReadonlyArray2<'_, bool>,
+    ) -> PyResult<()> {
+        let fresh = GridPlannerCore::new(cell_cost, blocked, self.grid.beta, self.grid.gamma)?;
+        if (fresh.grid.nx, fresh.grid.ny) != (self.grid.nx, self.grid.ny) {
+            return Err(PyValueError::new_err("the grid's shape cannot change"));
+        }
+        self.grid = fresh.grid;
+        Ok(())
+    }
+
+    /// Algorithm 1 inside the mask (the laser envelope).
+    fn replan(&mut self, py: Python<'_>, inside: PyReadonlyArray2<'_, bool>) -> PyResult<()> {
+        let inside = inside
+            .as_slice()
+            .map_err(|_| PyValueError::new_err("inside must be C-contiguous"))?;
+        let (grid, goal) = (&self.grid, self.goal);
+        let ctg = self
+            .ctg
+            .as_mut()
+            .ok_or_else(|| PyValueError::new_err("plan before replanning"))?;
+        py.detach(|| grid.replan(ctg, inside, goal)).map_err(err)
+    }
+
+    /// k(x) per cell (the best over directions when turning is charged), inf where unreachable.
+    fn cost_to_go<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let ctg = self.ctg()?;
+        let k: Vec<f64> = (0..self.grid.nx * self.grid.ny)
+            .map(|c| ctg.k[ctg.best_state(c, None, self.grid.gamma)])
+            .collect();
+        k.to_pyarray(py).reshape([self.grid.ny, self.grid.nx])
+    }
+
+    /// Direction index (0 = E, counter-clockwise in 45 degree steps) of the next step from the
+    /// cell for a robot facing direction `facing`, or -1 where the goal cannot be reached.
+    #[pyo3(signature = (row, col, facing=None))]
+    fn heading(&self, row: usize, col: usize, facing: Option<usize>) -> PyResult<i8> {
+        let cell = self.cell(row, col)?;
+        let ctg = self.ctg()?;
+        let s = ctg.best_state(cell, facing.map(|f| f % 8), self.grid.gamma);
+        Ok(if ctg.k[s].is_finite() {
+            ctg.next[s]
+        } else {
+            -1
+        })
+    }
+
+    /// The planned path's cells (row, col) from a start cell.
+    #[pyo3(signature = (row, col, facing=None, max_len=100000))]
+    fn path(
+        &self,
+        row: usize,
+        col: usize,
+        facing: Option<usize>,
+        max_len: usize,
+    ) -> PyResult<Vec<(usize, usize)>> {
+        let cell = self.cell(row, col)?;
+        let nx = self.grid.nx;
+        Ok(self
+            .ctg()?
+            .path(&self.grid, cell, facing.map(|f| f % 8), max_len)
+            .into_iter()
+            .map(|c| (c / nx, c % nx))
+            .collect())
+    }
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(amnesic_weights, m)?)?;
@@ -418,5 +562,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<CcipcaCore>()?;
     m.add_class::<IhdrCore>()?;
     m.add_class::<SegmentIndexCore>()?;
+    m.add_class::<GridPlannerCore>()?;
     Ok(())
 }

@@ -1,0 +1,188 @@
+"""The path planner of thesis 5.3.3-5.3.4: planned headings on an occupancy grid.
+
+The cost of a path (eqs. 5.9, 5.12, 5.13) is
+
+    alpha sum c(s_n) + beta sum dist(s_n, s_n+1) + gamma sum |turn_n| + delta sum V(s_n),
+
+with c(x) in [0, 1] the occupancy, V(x) the number of occupied cells within ``repulse_radius``
+(the repulsive term) and the turning measured in radians between consecutive steps. The printed
+curvature term, |theta_n-1 + theta_n+1 - 2 theta_n|, is the change of turning along the heading
+sequence; it leaves a path that keeps turning the same way uncharged, so we charge the turning
+itself (the discrete curvature), searching over (cell, direction) states. Occupied cells are
+never entered (eq. 5.9 alone would let a path through a wall at cost 1 a cell). The search
+(Dijkstra, in the Rust core) gives k(x) and b(x) for the whole grid; when the laser shows the
+planned path obstructed, Algorithm 1 re-plans inside the laser envelope only.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+from matplotlib.path import Path as MplPath
+from scipy.signal import fftconvolve
+
+from dav import _core
+from dav.world.grid import OccupancyGrid
+
+HEADINGS = np.arange(8) * (math.pi / 4)  # E, NE, N, NW, W, SW, S, SE (Fig. 5.5)
+
+
+@dataclass(frozen=True)
+class CostWeights:
+    """alpha, beta, gamma, delta of eqs. 5.12-5.13; beta per metre, gamma per radian."""
+
+    alpha: float = 1.0
+    beta: float = 1.0
+    gamma: float = 0.0
+    delta: float = 0.0
+    repulse_radius: float = 1.0  # T of V(x), metres
+
+    def __post_init__(self) -> None:
+        for name in ("alpha", "beta", "gamma", "delta", "repulse_radius"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise ValueError(f"CostWeights.{name} must be finite and >= 0, got {v}")
+
+
+def repulsion(occupied: np.ndarray, radius_cells: float) -> np.ndarray:
+    """V(x): the occupied cells within the radius of each cell (eq. 5.13)."""
+    r = int(math.floor(radius_cells))
+    if r < 1:
+        return np.zeros(occupied.shape)
+    yy, xx = np.mgrid[-r : r + 1, -r : r + 1]
+    disk = ((xx**2 + yy**2) <= radius_cells**2).astype(np.float64)
+    return np.rint(fftconvolve(occupied.astype(np.float64), disk, mode="same"))
+
+
+class GridPlanner:
+    """Plans toward a goal on a copy of ``grid`` that it updates from laser scans."""
+
+    def __init__(self, grid: OccupancyGrid, weights: CostWeights | None = None):
+        self.grid = OccupancyGrid(grid.occupied.copy(), grid.resolution, grid.origin)
+        self.weights = weights or CostWeights()
+        self.core = _core.GridPlannerCore(
+            *self._costs(), self.weights.beta * grid.resolution, self.weights.gamma
+        )
+        self.goal: tuple[int, int] | None = None
+
+    def _costs(self) -> tuple[np.ndarray, np.ndarray]:
+        w, occ = self.weights, self.grid.occupied
+        cost = w.alpha * occ.astype(np.float64)
+        if w.delta > 0:
+            cost = cost + w.delta * repulsion(occ, w.repulse_radius / self.grid.resolution)
+        return np.ascontiguousarray(cost), np.ascontiguousarray(occ)
+
+    def cell(self, xy) -> tuple[int, int]:
+        row, col = self.grid.cell_of(np.asarray(xy, dtype=np.float64)[:2])
+        ny, nx = self.grid.shape
+        if not (0 <= row < ny and 0 <= col < nx):
+            raise ValueError(f"point {tuple(np.round(xy[:2], 3))} lies outside the grid")
+        return int(row), int(col)
+
+    def centre(self, cells) -> np.ndarray:
+        cells = np.asarray(cells, dtype=np.float64).reshape(-1, 2)
+        res, (ox, oy) = self.grid.resolution, self.grid.origin
+        return np.column_stack([ox + (cells[:, 1] + 0.5) * res, oy + (cells[:, 0] + 0.5) * res])
+
+    def plan(self, goal_xy) -> None:
+        """Full-grid plan toward the goal (k(x), b(x) everywhere)."""
+        self.goal = self.cell(goal_xy)
+        self.core.plan(*self.goal)
+
+    def _facing(self, pose) -> int | None:
+        if self.weights.gamma == 0:
+            return None
+        return int(round(math.remainder(pose[2], math.tau) / (math.pi / 4))) % 8
+
+    def heading(self, pose) -> float | None:
+        """The planned heading at the robot's cell (world frame, radians), None if the goal
+        cannot be reached from there."""
+        d = self.core.heading(*self.cell(pose), self._facing(pose))
+        return None if d < 0 else float(HEADINGS[d])
+
+    def path(self, pose, max_cells: int = 100_000) -> np.ndarray:
+        """The planned path from the pose as cell centres (N, 2), empty if none."""
+        cells = self.core.path(*self.cell(pose), self._facing(pose), max_cells)
+        return self.centre(cells) if cells else np.empty((0, 2))
+
+    def cost_to_go(self) -> np.ndarray:
+        return self.core.cost_to_go()
+
+    # -- what the laser shows ------------------------------------------------------------------
+
+    def observe(self, pose, ranges: np.ndarray, bearings: np.ndarray, max_range: float) -> int:
+        """Marks the cells where the laser hit something as occupied; returns how many were
+        new. The costs are refreshed (the plan is kept until re-planned)."""
+        hit = ranges < max_range
+        a = pose[2] + bearings[hit]
+        pts = np.column_stack(
+            [pose[0] + ranges[hit] * np.cos(a), pose[1] + ranges[hit] * np.sin(a)]
+        )
+        rows, cols = self.grid.cell_of(pts)
+        ny, nx = self.grid.shape
+        ok = (rows >= 0) & (rows < ny) & (cols >= 0) & (cols < nx)
+        rows, cols = rows[ok], cols[ok]
+        new = ~self.grid.occupied[rows, cols]
+        if self.goal is not None:
+            new &= ~((rows == self.goal[0]) & (cols == self.goal[1]))
+        count = int(np.count_nonzero(new))
+        if count:
+            self.grid.occupied[rows[new], cols[new]] = True
+            self.core.update(*self._costs())
+        return count
+
+    def envelope(self, pose, ranges: np.ndarray, bearings: np.ndarray, scope: float) -> np.ndarray:
+        """L(x): the cells inside the laser's view polygon, no farther than ``scope``."""
+        r = np.minimum(ranges, scope)
+        a = pose[2] + bearings
+        poly = np.vstack(
+            [pose[:2], np.column_stack([pose[0] + r * np.cos(a), pose[1] + r * np.sin(a)])]
+        )
+        inside = np.zeros(self.grid.shape, dtype=bool)
+        (r0, c0), (r1, c1) = (
+            self.grid.cell_of(poly.min(axis=0)),
+            self.grid.cell_of(poly.max(axis=0)),
+        )
+        ny, nx = self.grid.shape
+        r0, c0, r1, c1 = max(r0, 0), max(c0, 0), min(r1, ny - 1), min(c1, nx - 1)
+        if r0 > r1 or c0 > c1:
+            return inside
+        rows, cols = np.mgrid[r0 : r1 + 1, c0 : c1 + 1]
+        centres = self.centre(np.column_stack([rows.ravel(), cols.ravel()]))
+        mask = MplPath(poly).contains_points(centres).reshape(rows.shape)
+        inside[r0 : r1 + 1, c0 : c1 + 1] = mask & ~self.grid.occupied[r0 : r1 + 1, c0 : c1 + 1]
+        row, col = self.cell(pose)
+        inside[row, col] = not self.grid.occupied[row, col]
+        return inside
+
+    def obstructed(self, pose, scope: float) -> bool:
+        """Is the planned path blocked within ``scope`` metres: does it stop at a cell now
+        occupied before reaching the goal, or does no path leave the robot's cell?"""
+        max_cells = int(4 * scope / self.grid.resolution) + 2
+        cells = self.core.path(*self.cell(pose), self._facing(pose), max_cells)
+        if not cells:
+            return True
+        if tuple(cells[-1]) == self.goal or len(cells) == max_cells:
+            return False
+        end = self.centre(cells[-1:])[0]
+        return bool(np.hypot(*(end - np.asarray(pose[:2]))) <= scope)
+
+    def replan(self, pose, ranges: np.ndarray, bearings: np.ndarray, scope: float) -> None:
+        """Algorithm 1: new k and b inside the laser envelope, from k on its boundary."""
+        self.core.replan(np.ascontiguousarray(self.envelope(pose, ranges, bearings, scope)))
+
+
+class HeadingSmoother:
+    """The circular mean of the last ``n`` planned headings (thesis 5.5.3 uses 10)."""
+
+    def __init__(self, n: int = 10):
+        self.recent: deque[float] = deque(maxlen=n)
+
+    def __call__(self, heading: float) -> float:
+        self.recent.append(heading)
+        return math.atan2(
+            sum(math.sin(h) for h in self.recent), sum(math.cos(h) for h in self.recent)
+        )

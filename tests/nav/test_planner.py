@@ -1,0 +1,180 @@
+"""The grid planner against brute-force shortest paths, and re-planning around new obstacles."""
+
+import math
+
+import numpy as np
+import pytest
+
+from dav import _core
+from dav.nav.planner import CostWeights, GridPlanner, HeadingSmoother, repulsion
+from dav.world import parse_world
+from dav.world.grid import rasterise
+from dav.world.laser import Laser
+from dav.world.sim import Simulator
+
+DIRS = [(1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1)]
+
+
+def moves(blocked):
+    """All allowed steps (src, dst, direction, length) of the 8-connected grid."""
+    ny, nx = blocked.shape
+    out = []
+    for r in range(ny):
+        for c in range(nx):
+            if blocked[r, c]:
+                continue
+            for d, (dx, dy) in enumerate(DIRS):
+                r2, c2 = r + dy, c + dx
+                if not (0 <= r2 < ny and 0 <= c2 < nx) or blocked[r2, c2]:
+                    continue
+                if dx and dy and (blocked[r, c2] or blocked[r2, c]):
+                    continue  # no corner cutting
+                out.append(((r, c), (r2, c2), d, math.hypot(dx, dy)))
+    return out
+
+
+def bellman_ford_cells(cost, blocked, goal, beta):
+    k = np.full(cost.shape, np.inf)
+    k[goal] = 0.0
+    steps = moves(blocked)
+    for _ in range(cost.size):
+        changed = False
+        for src, dst, _, length in steps:
+            if src == goal:
+                continue
+            cand = k[dst] + cost[src] + beta * length
+            if cand < k[src] - 1e-12:
+                k[src], changed = cand, True
+        if not changed:
+            break
+    return k
+
+
+def bellman_ford_states(cost, blocked, goal, beta, gamma):
+    """k(cell, direction of the next step), charging the turn between consecutive steps."""
+    ny, nx = cost.shape
+    k = np.full((ny, nx, 8), np.inf)
+    k[goal] = 0.0
+    steps = moves(blocked)
+
+    def turn(a, b):
+        d = (a - b) % 8
+        return min(d, 8 - d) * math.pi / 4
+
+    for _ in range(8 * cost.size):
+        changed = False
+        for src, dst, d, length in steps:
+            if src == goal:
+                continue
+            nxt = 0.0 if dst == goal else min(k[dst][e] + gamma * turn(d, e) for e in range(8))
+            cand = nxt + cost[src] + beta * length
+            if cand < k[src][d] - 1e-12:
+                k[src][d], changed = cand, True
+        if not changed:
+            break
+    return k.min(axis=2)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_cost_to_go_equals_brute_force_on_random_grids(seed):
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((7, 9)) < 0.25
+    cost = rng.uniform(0, 2, size=blocked.shape)
+    free = np.argwhere(~blocked)
+    goal = tuple(free[rng.integers(len(free))])
+    core = _core.GridPlannerCore(cost, blocked, 0.7, 0.0)
+    core.plan(*goal)
+    np.testing.assert_allclose(
+        core.cost_to_go(), bellman_ford_cells(cost, blocked, goal, 0.7), rtol=1e-12
+    )
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_turning_cost_equals_brute_force_over_direction_states(seed):
+    rng = np.random.default_rng(10 + seed)
+    blocked = rng.random((5, 6)) < 0.2
+    cost = rng.uniform(0, 1, size=blocked.shape)
+    free = np.argwhere(~blocked)
+    goal = tuple(free[rng.integers(len(free))])
+    core = _core.GridPlannerCore(cost, blocked, 1.0, 0.8)
+    core.plan(*goal)
+    want = bellman_ford_states(cost, blocked, goal, 1.0, 0.8)
+    np.testing.assert_allclose(core.cost_to_go(), want, rtol=1e-12)
+
+
+def test_path_follows_b_and_reaches_the_goal():
+    blocked = np.zeros((5, 5), dtype=bool)
+    blocked[1:4, 2] = True  # a wall in the middle
+    core = _core.GridPlannerCore(np.zeros((5, 5)), blocked, 1.0, 0.0)
+    core.plan(2, 4)
+    path = core.path(2, 0)
+    assert path[0] == (2, 0) and path[-1] == (2, 4)
+    assert all(not blocked[r, c] for r, c in path)
+    steps = [math.hypot(a[0] - b[0], a[1] - b[1]) for a, b in zip(path, path[1:], strict=False)]
+    assert sum(steps) == pytest.approx(core.cost_to_go()[2, 0])
+
+
+def test_repulsion_counts_occupied_cells_within_the_radius():
+    occ = np.zeros((9, 9), dtype=bool)
+    occ[4, 4] = True
+    V = repulsion(occ, 2.0)
+    assert V[4, 4] == 1 and V[4, 6] == 1 and V[6, 6] == 0 and V[4, 7] == 0
+    assert V.sum() == 13  # the cells within distance 2 of the centre
+
+
+def test_heading_smoother_is_a_circular_mean():
+    s = HeadingSmoother(10)
+    for _ in range(10):
+        out = s(0.1)
+    assert out == pytest.approx(0.1)
+    s = HeadingSmoother(2)
+    s(math.pi - 0.1)
+    assert abs(s(-math.pi + 0.1)) == pytest.approx(math.pi)
+
+
+CORRIDOR = """\
+name: corridor
+size: [20.0, 6.0]
+walls: [[[0, 0], [20, 0], [20, 6], [0, 6], [0, 0]]]
+obstacles:
+  - {polygon: [[9, 0], [10, 0], [10, 4.5], [9, 4.5]], known: false}
+start: [2.0, 2.0, 0.0]
+goals: {G: [18.0, 2.0]}
+"""
+
+
+def test_replanning_never_walks_into_a_newly_seen_obstacle():
+    world = parse_world(CORRIDOR)
+    planner = GridPlanner(rasterise(world, 0.1), CostWeights(beta=1.0, delta=0.05))
+    planner.plan(world.goals["G"])
+    pose = np.array(world.start)
+    before = planner.path(pose)
+    truth = rasterise(world, 0.1, unknown=True).occupied
+    rows, cols = planner.grid.cell_of(before)
+    assert truth[rows, cols].any()  # the prior plan runs through the unknown wall
+    laser = Laser(noise_sd=0.0)
+    scan = Simulator(world, laser=laser, seed=0).reset().scan
+    assert planner.observe(pose, scan, laser.bearings, laser.max_range) > 0
+    assert planner.obstructed(pose, 15.0)
+    planner.replan(pose, scan, laser.bearings, 15.0)
+    after = planner.path(pose)
+    rows, cols = planner.grid.cell_of(after)
+    seen = planner.grid.occupied & truth & ~rasterise(world, 0.1).occupied
+    assert seen.sum() > 30  # the obstacle's face, now on the robot's map
+    assert not planner.grid.occupied[rows, cols].any()
+    # It crosses the line of the face it saw (x = 9) only above the obstacle's top (y = 4.5).
+    assert (after[np.abs(after[:, 0] - 9.0) < 0.1, 1] > 4.5).all()
+    assert np.hypot(*(after[-1] - world.goals["G"])) < 0.1
+    assert after[:, 1].max() > 4.5  # it goes round the top of the obstacle
+    assert planner.heading(pose) is not None
+
+
+def test_planner_errors_name_the_problem():
+    world = parse_world(CORRIDOR)
+    planner = GridPlanner(rasterise(world, 0.1))
+    with pytest.raises(ValueError, match="no plan yet"):
+        planner.heading((2.0, 2.0, 0.0))
+    with pytest.raises(ValueError, match="outside the grid"):
+        planner.plan((50.0, 2.0))
+    with pytest.raises(ValueError, match="CostWeights.gamma"):
+        CostWeights(gamma=-1.0)
