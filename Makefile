@@ -36,11 +36,12 @@ lint: $(BUILT)
 	$(VENV)/bin/ruff format --check python tests bench tools
 
 bench: $(BUILT)
-	$(PY) -m pip install --quiet "river>=0.21" "ir-sim>=2"
+	$(PY) -m pip install --quiet "river>=0.21" "ir-sim>=2" "scikit-image>=0.22"
 	$(PY) bench/ihdr_cross.py
 	$(PY) bench/ccipca.py
 	$(PY) bench/ihdr_scaling.py
 	$(PY) bench/sim.py
+	$(PY) bench/planner.py
 
 clean:
 	rm -rf $(VENV) target results

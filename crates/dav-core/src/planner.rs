@@ -38,6 +38,8 @@ pub struct Grid {
     pub beta: f64,
     /// gamma of eq. 5.12, per radian of turning; 0 plans on cells alone.
     pub gamma: f64,
+    /// Bit d set when a step in direction d may arrive at the cell (precomputed from `step`).
+    incoming: Vec<u8>,
 }
 
 /// k (cost to go) and b (direction index of the next step, -1 for none) per state.
@@ -94,14 +96,23 @@ impl Grid {
                 )));
             }
         }
-        Ok(Grid {
+        let mut grid = Grid {
             nx,
             ny,
             cell_cost,
             blocked,
             beta,
             gamma,
-        })
+            incoming: Vec::new(),
+        };
+        grid.incoming = (0..nx * ny)
+            .map(|cell| {
+                (0..8)
+                    .filter(|&d| grid.from(cell, d).is_some())
+                    .fold(0u8, |m, d| m | (1 << d))
+            })
+            .collect();
+        Ok(grid)
     }
 
     fn per_cell(&self) -> usize {
@@ -147,11 +158,6 @@ impl Grid {
         }
         let src = r0 as usize * self.nx + c0 as usize;
         (!self.blocked[src] && self.step(src, d) == Some(cell)).then_some(src)
-    }
-
-    #[inline]
-    fn move_cost(&self, cell: usize, d: usize) -> f64 {
-        self.cell_cost[cell] + self.beta * step_len(d)
     }
 
     /// Full-grid plan toward `goal`: k and b for every state (Dijkstra, O(|V| log |V|)).
@@ -208,7 +214,19 @@ impl Grid {
         // Seeds: boundary states, i.e. states outside L that a cell of L can step to, whose
         // plan is still valid under the updated map (see `still_valid`).
         let mut status = vec![0u8; self.nx * self.ny * per];
-        for cell in 0..self.nx * self.ny {
+        let (mut r0, mut r1, mut c0, mut c1) = (usize::MAX, 0, usize::MAX, 0);
+        for (cell, _) in inside.iter().enumerate().filter(|(_, &m)| m) {
+            let (r, c) = (cell / self.nx, cell % self.nx);
+            (r0, r1, c0, c1) = (r0.min(r), r1.max(r), c0.min(c), c1.max(c));
+        }
+        if r0 == usize::MAX {
+            return Ok(());
+        }
+        let rows = r0.saturating_sub(1)..=(r1 + 1).min(self.ny - 1);
+        let ring = rows.flat_map(|r| {
+            (c0.saturating_sub(1)..=(c1 + 1).min(self.nx - 1)).map(move |c| r * self.nx + c)
+        });
+        for cell in ring.collect::<Vec<_>>() {
             if inside[cell] || self.blocked[cell] {
                 continue;
             }
@@ -283,6 +301,19 @@ impl Grid {
         goal: usize,
     ) {
         let per = ctg.per_cell;
+        let nx = self.nx as isize;
+        let offset: [isize; 8] = DIRS.map(|(dx, dy)| dy as isize * nx + dx as isize);
+        let mut turning = [[0.0f64; 8]; 8];
+        for (a, row) in turning.iter_mut().enumerate() {
+            for (b, t) in row.iter_mut().enumerate() {
+                *t = if per == 8 {
+                    self.gamma * turn(a, b)
+                } else {
+                    0.0
+                };
+            }
+        }
+        let step_cost: [f64; 8] = std::array::from_fn(|d| self.beta * step_len(d));
         while let Some(Reverse((bits, s))) = heap.pop() {
             let s = s as usize;
             let k = f64::from_bits(bits);
@@ -290,20 +321,21 @@ impl Grid {
                 continue;
             }
             let (cell, d_next) = (s / per, s % per);
+            let mut mask = self.incoming[cell];
             // Predecessors: a step in direction d from `src` arrives at `cell`.
-            for d in 0..8 {
-                let Some(src) = self.from(cell, d) else {
-                    continue;
-                };
+            while mask != 0 {
+                let d = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let src = (cell as isize - offset[d]) as usize;
                 if src == goal || inside.is_some_and(|m| !m[src]) {
                     continue;
                 }
-                let turning = if per == 8 && cell != goal {
-                    self.gamma * turn(d, d_next)
-                } else {
+                let turn_cost = if cell == goal {
                     0.0
+                } else {
+                    turning[d][d_next]
                 };
-                let cand = k + self.move_cost(src, d) + turning;
+                let cand = k + self.cell_cost[src] + step_cost[d] + turn_cost;
                 let t = src * per + if per == 8 { d } else { 0 };
                 if cand < ctg.k[t] {
                     ctg.k[t] = cand;

@@ -21,7 +21,6 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
-from matplotlib.path import Path as MplPath
 from scipy.signal import fftconvolve
 
 from dav import _core
@@ -135,25 +134,28 @@ class GridPlanner:
         return count
 
     def envelope(self, pose, ranges: np.ndarray, bearings: np.ndarray, scope: float) -> np.ndarray:
-        """L(x): the cells inside the laser's view polygon, no farther than ``scope``."""
+        """L(x): the free cells the laser sees, no farther than ``scope``: a cell is in when its
+        centre lies within the field of view and nearer than the range of its nearest beam."""
         r = np.minimum(ranges, scope)
-        a = pose[2] + bearings
-        poly = np.vstack(
-            [pose[:2], np.column_stack([pose[0] + r * np.cos(a), pose[1] + r * np.sin(a)])]
-        )
-        inside = np.zeros(self.grid.shape, dtype=bool)
-        (r0, c0), (r1, c1) = (
-            self.grid.cell_of(poly.min(axis=0)),
-            self.grid.cell_of(poly.max(axis=0)),
-        )
+        reach = float(r.max())
         ny, nx = self.grid.shape
+        (r0, c0), (r1, c1) = (
+            self.grid.cell_of(np.asarray(pose[:2]) - reach),
+            self.grid.cell_of(np.asarray(pose[:2]) + reach),
+        )
         r0, c0, r1, c1 = max(r0, 0), max(c0, 0), min(r1, ny - 1), min(c1, nx - 1)
+        inside = np.zeros(self.grid.shape, dtype=bool)
         if r0 > r1 or c0 > c1:
             return inside
-        rows, cols = np.mgrid[r0 : r1 + 1, c0 : c1 + 1]
-        centres = self.centre(np.column_stack([rows.ravel(), cols.ravel()]))
-        mask = MplPath(poly).contains_points(centres).reshape(rows.shape)
-        inside[r0 : r1 + 1, c0 : c1 + 1] = mask & ~self.grid.occupied[r0 : r1 + 1, c0 : c1 + 1]
+        res, (ox, oy) = self.grid.resolution, self.grid.origin
+        xs = ox + (np.arange(c0, c1 + 1) + 0.5) * res - pose[0]
+        ys = oy + (np.arange(r0, r1 + 1) + 0.5) * res - pose[1]
+        dx, dy = np.meshgrid(xs, ys)
+        rel = np.remainder(np.arctan2(dy, dx) - pose[2] + np.pi, 2 * np.pi) - np.pi
+        step = (bearings[-1] - bearings[0]) / (len(bearings) - 1)
+        beam = np.clip(np.rint((rel - bearings[0]) / step).astype(int), 0, len(bearings) - 1)
+        seen = (np.abs(rel - bearings[beam]) <= step / 2 + 1e-12) & (np.hypot(dx, dy) <= r[beam])
+        inside[r0 : r1 + 1, c0 : c1 + 1] = seen & ~self.grid.occupied[r0 : r1 + 1, c0 : c1 + 1]
         row, col = self.cell(pose)
         inside[row, col] = not self.grid.occupied[row, col]
         return inside
