@@ -8,10 +8,11 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 
 from dav import _core
 from dav.learn._checks import as_vector
+from dav.learn._pickling import PicklesCore
 from dav.learn.amnesic import Amnesic
 
 
-class CCIPCA(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstimator):
+class CCIPCA(PicklesCore, ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstimator):
     """Incremental principal components of a stream, without a covariance matrix.
 
     Each sample updates an amnesic mean (eq. 3.11) and then, on its deviation from that mean,
@@ -52,6 +53,8 @@ class CCIPCA(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstimator):
     Weng, Zhang & Hwang, "Candid covariance-free incremental principal component analysis",
     IEEE PAMI 25(8), 2003; thesis Fig. 3.11.
     """
+
+    _core_class = _core.CcipcaCore
 
     def __init__(self, n_components: int = 10, amnesic: Amnesic | None = None) -> None:
         self.n_components = n_components
@@ -136,16 +139,3 @@ class CCIPCA(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstimator):
         check_is_fitted(self)
         Z = np.asarray(Z, dtype=np.float64)
         return Z @ self.components_ + self.mean_
-
-    def __getstate__(self):
-        state = self.__dict__.copy()
-        core = state.pop("_core", None)
-        if core is not None:
-            state["_core_bytes"] = core.to_bytes()
-        return state
-
-    def __setstate__(self, state):
-        core_bytes = state.pop("_core_bytes", None)
-        self.__dict__.update(state)
-        if core_bytes is not None:
-            self._core = _core.CcipcaCore.from_bytes(core_bytes)

@@ -11,6 +11,7 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 
 from dav import __version__, _core, persist
 from dav.learn._checks import as_vector
+from dav.learn._pickling import PicklesCore
 from dav.learn.amnesic import Amnesic
 
 _KIND = "IHDRRegressor"
@@ -26,7 +27,7 @@ class PrimedContext:
     count: int
 
 
-class IHDRRegressor(RegressorMixin, BaseEstimator):
+class IHDRRegressor(PicklesCore, RegressorMixin, BaseEstimator):
     """An on-line regressor that grows a tree of discriminant subspaces (appendix A).
 
     Every sample is learned in O(log n) by Procedure 1 (AddPattern): it descends the tree by
@@ -88,6 +89,8 @@ class IHDRRegressor(RegressorMixin, BaseEstimator):
     >>> model.update([0.1, 0.2], 0.33).predict_one([0.1, 0.2]).shape
     (1,)
     """
+
+    _core_class = _core.IhdrCore
 
     def __init__(
         self,
@@ -285,16 +288,3 @@ class IHDRRegressor(RegressorMixin, BaseEstimator):
         """Reads a model written by :meth:`save`; a damaged or foreign file raises ValueError."""
         meta, payload = persist.load(path, _KIND)
         return cls._from_meta(meta, payload)
-
-    def __getstate__(self):
-        state = self.__dict__.copy()
-        core = state.pop("_core", None)
-        if core is not None:
-            state["_core_bytes"] = core.to_bytes()
-        return state
-
-    def __setstate__(self, state):
-        payload = state.pop("_core_bytes", None)
-        self.__dict__.update(state)
-        if payload is not None:
-            self._core = _core.IhdrCore.from_bytes(payload)
