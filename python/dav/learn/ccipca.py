@@ -12,6 +12,9 @@ from dav.learn._pickling import PicklesCore
 from dav.learn.amnesic import Amnesic
 
 
+DEFAULT_AMNESIC = Amnesic(b=4.0)
+
+
 class CCIPCA(PicklesCore, ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstimator):
     """Incremental principal components of a stream, without a covariance matrix.
 
@@ -26,7 +29,10 @@ class CCIPCA(PicklesCore, ClassNamePrefixFeaturesOutMixin, TransformerMixin, Bas
         k, the number of leading components estimated.
     amnesic : Amnesic or None
         The amnesic schedule of eq. 3.13 for both the mean and the eigenvectors (eq. 3.9 with
-        l = mu(n)); None takes ``Amnesic()``.
+        l = mu(n)). None takes ``Amnesic(b=4.0)``: the thesis gives l "typically from 2 to 4",
+        and at d = 5632 the upper end converged faster both early and late in
+        ``bench/ccipca.py`` (top-5 |cos| 0.973 / 0.996 at 5k / 20k samples, against 0.956 /
+        0.993 with b = 2).
 
     Attributes
     ----------
@@ -66,7 +72,7 @@ class CCIPCA(PicklesCore, ClassNamePrefixFeaturesOutMixin, TransformerMixin, Bas
             raise ValueError(
                 f"n_components must be an integer in [1, n_features={n_features}], got {k!r}"
             )
-        sched = self.amnesic if self.amnesic is not None else Amnesic()
+        sched = self.amnesic if self.amnesic is not None else DEFAULT_AMNESIC
         if not isinstance(sched, Amnesic):
             raise ValueError(f"amnesic must be an Amnesic or None, got {sched!r}")
         self._core = _core.CcipcaCore(n_features, int(k), *sched.as_tuple())
