@@ -1,0 +1,92 @@
+"""The learned navigator of thesis 5.4.1: y(t+1) = f(z(t), v(t), theta(t)) by an IHDR tree.
+
+Each mental cycle: attention on the scan (eqs. 5.3-5.5), the context vector (eq. 5.1), then
+either the teacher imposes an action, which trains the tree (AddPattern) and is executed, or
+the tree's retrieved action is executed: the robot performs while it learns.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from dav import __version__, persist
+from dav.learn import IHDRRegressor
+from dav.nav.attention import attend
+from dav.nav.context import Context
+
+_KIND = "NavigatorBrain"
+
+
+@dataclass
+class Brain:
+    """What a navigator learns and saves: the tree, the context statistics, the attention."""
+
+    tree: IHDRRegressor = field(default_factory=IHDRRegressor)
+    context: Context = field(default_factory=Context)
+    attention: float | None = 2.0  # T of eq. 5.5 (metres); None feeds the raw scan
+    samples: int = 0
+
+    def features(self, ranges: np.ndarray, velocity, heading: float):
+        """(x, z, a): the context vector, the post-attentional scan and the attention vector.
+        ``velocity`` is (v, omega); ``heading`` the planned heading in the robot frame."""
+        ranges = np.asarray(ranges, dtype=np.float64)
+        if self.attention is None:
+            z, a = ranges, np.ones(len(ranges), dtype=np.int8)
+        else:
+            mean = self.context.range_mean if self.context.parts["r"].n else None
+            z, a = attend(ranges, self.attention, mean)
+        v = np.asarray(velocity, dtype=np.float64)
+        return self.context.vector(z, v, heading), z, a
+
+    def act(self, x: np.ndarray) -> np.ndarray | None:
+        """The retrieved action (v, omega), or None before anything was learned."""
+        if self.samples == 0:
+            return None
+        return self.tree.predict_one(x)
+
+    def learn(self, z: np.ndarray, velocity, heading: float, action) -> None:
+        """AddPattern with an imposed action; the context statistics learn the sample first."""
+        self.context.update(z, np.asarray(velocity, dtype=np.float64), heading)
+        x = self.context.vector(z, np.asarray(velocity, dtype=np.float64), heading)
+        self.tree.update(x, np.asarray(action, dtype=np.float64))
+        self.samples += 1
+
+    # -- persistence ---------------------------------------------------------------------------
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Writes the brain atomically (format: :mod:`dav.persist`)."""
+        if self.samples == 0:
+            raise ValueError("an untrained brain has nothing to save")
+        tree_meta = self.tree._meta()
+        parts = {
+            k: {"mean": p.mean.tolist(), "trace": p.trace, "n": p.n}
+            for k, p in self.context.parts.items()
+        }
+        meta = {
+            "dav_version": __version__,
+            "tree": tree_meta,
+            "context": parts,
+            "attention": self.attention,
+            "samples": self.samples,
+        }
+        persist.save(path, _KIND, meta, self.tree._core.to_bytes())
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> Brain:
+        meta, payload = persist.load(path, _KIND)
+        tree = IHDRRegressor._from_meta(meta["tree"], payload)
+        n_ranges = len(meta["context"]["r"]["mean"])
+        context = Context(n_ranges)
+        for k, p in meta["context"].items():
+            part = context.parts[k]
+            part.mean, part.trace, part.n = np.array(p["mean"]), float(p["trace"]), int(p["n"])
+        return cls(tree, context, meta["attention"], int(meta["samples"]))
+
+
+def relative(angle: float, yaw: float) -> float:
+    """A world-frame direction seen from the robot, in (-pi, pi]."""
+    return math.remainder(angle - yaw, math.tau)

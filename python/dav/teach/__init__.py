@@ -1,0 +1,1 @@
+"""Teachers: the scripted oracle (and, later, the person in the browser)."""

@@ -1,0 +1,99 @@
+"""A scripted teacher that stands in for the human trainer (thesis 4.2, 5.4, 5.6).
+
+It looks at the laser scan and the heading to follow, and picks the command a careful person
+would give through the GUI arc (eq. 5.14): among arcs that stay clear of the scan for
+``horizon`` seconds, the one that turns the robot towards the heading, as fast as the side
+clearance allows (the trainers slowed down in tight places, 5.6). Like the thesis's
+trainers it intervenes only when the robot's own action is wrong: unsafe, or far from its own.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from dav.nav.arcs import arc_clearance, scan_points
+
+
+@dataclass
+class Oracle:
+    v_max: float = 1.0
+    omega_max: float = math.pi / 2
+    half_length: float = 0.35
+    half_width: float = 0.35
+    horizon: float = 2.0  # seconds an imposed arc must stay clear
+    look_ahead: float = 1.0  # seconds over which the turn should meet the heading
+    slow_clearance: float = 0.8  # side clearance (m) below which it slows down
+    margin: float = 0.2  # the least clearance (m) an arc must keep to count as safe
+    tolerance_v: float = 0.25  # m/s: a robot action this close is let through
+    tolerance_omega: float = 0.35  # rad/s
+    accel: float = 1.0  # the base's limits (m/s^2, rad/s^2), to predict its real path
+    alpha: float = 2.0 * math.pi
+
+    def __post_init__(self) -> None:
+        v = np.linspace(0.0, self.v_max, 5)
+        w = np.linspace(-self.omega_max, self.omega_max, 13)
+        self._v, self._w = (a.ravel() for a in np.meshgrid(v, w))
+
+    def _clearance(self, pts, v, w, velocity):
+        return arc_clearance(
+            pts,
+            v,
+            w,
+            self.half_length,
+            self.half_width,
+            self.horizon,
+            dt=0.2,
+            start=velocity,
+            limits=(self.accel, self.alpha),
+        )
+
+    def action(
+        self,
+        ranges: np.ndarray,
+        bearings: np.ndarray,
+        max_range: float,
+        heading: float,
+        velocity=(0.0, 0.0),
+    ) -> np.ndarray:
+        """The command (v, omega) for this scan, heading (robot frame, radians) and current
+        velocity (v, omega)."""
+        pts = scan_points(ranges[::2], bearings[::2], max_range)
+        free, clear = self._clearance(pts, self._v, self._w, velocity)
+        nearest = float(ranges.min()) - self.half_width
+        cap = self.v_max * float(np.clip(nearest / self.slow_clearance, 0.25, 1.0))
+        safe = (free >= self.horizon) & (clear >= self.margin) & (self._v <= cap + 1e-9)
+        moving = safe & (self._v > 0)
+        if not moving.any():
+            # Boxed in: turn on the spot towards the more open side.
+            left = float(ranges[bearings > 0].mean()) >= float(ranges[bearings < 0].mean())
+            return np.array([0.0, self.omega_max if left else -self.omega_max])
+        turn_error = np.abs(
+            np.remainder(heading - self._w * self.look_ahead + math.pi, 2 * math.pi) - math.pi
+        )
+        score = -0.5 * turn_error + self._v / self.v_max + 0.3 * np.minimum(clear, 1.0)
+        best = int(np.argmax(np.where(moving, score, -np.inf)))
+        return np.array([self._v[best], self._w[best]])
+
+    def intervene(
+        self,
+        robot_action,
+        ranges: np.ndarray,
+        bearings: np.ndarray,
+        max_range: float,
+        heading: float,
+        velocity=(0.0, 0.0),
+    ) -> np.ndarray | None:
+        """The action to impose, or None when the robot's own action is good enough."""
+        mine = self.action(ranges, bearings, max_range, heading, velocity)
+        if robot_action is None:
+            return mine
+        v, w = float(robot_action[0]), float(robot_action[1])
+        free, clear = self._clearance(
+            scan_points(ranges[::2], bearings[::2], max_range), v, w, velocity
+        )
+        unsafe = float(free) < self.horizon or float(clear) < self.margin
+        far = abs(v - mine[0]) > self.tolerance_v or abs(w - mine[1]) > self.tolerance_omega
+        return mine if (unsafe or far) else None
