@@ -11,7 +11,6 @@ from dav.learn._checks import as_vector
 from dav.learn._pickling import PicklesCore
 from dav.learn.amnesic import Amnesic
 
-
 DEFAULT_AMNESIC = Amnesic(b=4.0)
 
 
