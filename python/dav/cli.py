@@ -77,5 +77,100 @@ def world_show(
     typer.echo(show_world(world, out))
 
 
+def _world(name: str):
+    from dav.world import WorldError, load_world
+
+    try:
+        return load_world(name)
+    except WorldError as e:
+        raise typer.BadParameter(str(e), param_hint="--world") from None
+
+
+@app.command()
+def train(
+    world: Annotated[str, typer.Option(help="A built-in world or a world file.")],
+    out: Annotated[Path, typer.Option(help="Brain file to write.")],
+    minutes: Annotated[float, typer.Option(help="Simulated minutes of teaching.")] = 4.0,
+    goal: Annotated[str | None, typer.Option(help="Teach driving to this goal.")] = None,
+    attention: Annotated[float, typer.Option(help="Attention threshold T (m); 0: off.")] = 2.0,
+    seed: Annotated[int, typer.Option(help="Seed of the simulator.")] = 0,
+) -> None:
+    """Teaches a new brain on line with the scripted teacher, then saves it."""
+    from dav.learn import IHDRRegressor
+    from dav.nav.drive import drive
+    from dav.nav.navigator import Brain
+    from dav.teach.oracle import Oracle
+    from dav.world.sim import Simulator
+
+    w = _world(world)
+    brain = Brain(tree=IHDRRegressor(n_f=32), attention=attention or None)
+    sim = Simulator(w, seed=seed)
+    target = _goal(w, goal)
+    result = drive(
+        sim,
+        brain,
+        seconds=60 * minutes,
+        goal=target,
+        teacher=Oracle(tolerance_v=0.15, tolerance_omega=0.2),
+    )
+    brain.save(out)
+    typer.echo(
+        f"{out}: {brain.samples} samples taught in {result.time:.0f} s, "
+        f"{result.collisions} collisions, tree {brain.tree.tree_stats()}"
+    )
+
+
+def _goal(world, name: str | None):
+    if name is None:
+        return None
+    if name not in world.goals:
+        raise typer.BadParameter(
+            f"unknown goal {name!r}; {world.name} has {', '.join(world.goals) or 'none'}",
+            param_hint="--goal",
+        )
+    return world.goals[name]
+
+
+@app.command()
+def navigate(
+    world: Annotated[str, typer.Option(help="A built-in world or a world file.")],
+    brain: Annotated[Path, typer.Option(help="A brain file (dav train, experiments).")],
+    goal: Annotated[str | None, typer.Option(help="Drive to this goal with the planner.")] = None,
+    wander: Annotated[bool, typer.Option("--wander", help="Avoid obstacles, no goal.")] = False,
+    minutes: Annotated[float, typer.Option(help="Simulated minutes at most.")] = 3.0,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the figures as JSON.")] = False,
+    seed: Annotated[int, typer.Option(help="Seed of the simulator.")] = 0,
+) -> None:
+    """Drives a saved brain in a world; reports success, collisions, time, path length and
+    minimum clearance."""
+    import json
+
+    from dav.nav.drive import drive
+    from dav.nav.navigator import Brain
+    from dav.nav.planner import CostWeights, GridPlanner
+    from dav.persist import BrainFileError
+    from dav.world.grid import rasterise
+    from dav.world.sim import Simulator
+
+    if (goal is None) == (not wander):
+        raise typer.BadParameter("give exactly one of --goal G and --wander")
+    w = _world(world)
+    try:
+        b = Brain.load(brain)
+    except BrainFileError as e:
+        raise typer.BadParameter(str(e), param_hint="--brain") from None
+    target = _goal(w, goal)
+    planner = None
+    if target is not None:
+        planner = GridPlanner(rasterise(w, 0.1), CostWeights(beta=1.0, delta=0.05))
+    result = drive(Simulator(w, seed=seed), b, seconds=60 * minutes, goal=target, planner=planner)
+    figures = result.summary()
+    if as_json:
+        typer.echo(json.dumps(figures))
+    else:
+        for k, v in figures.items():
+            typer.echo(f"{k}: {v}")
+
+
 if __name__ == "__main__":  # pragma: no cover
     app()

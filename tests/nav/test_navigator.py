@@ -1,0 +1,96 @@
+"""The teacher, the brain and the on-line loop: learning works, and only learning makes it."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from dav.cli import app
+from dav.learn import IHDRRegressor
+from dav.nav.drive import drive
+from dav.nav.navigator import Brain
+from dav.persist import BrainFileError
+from dav.teach.oracle import Oracle
+from dav.world import parse_world
+from dav.world.laser import Laser
+from dav.world.sim import Simulator
+
+RING = """\
+name: ring
+size: [16.0, 12.0]
+walls: [[[0, 0], [16, 0], [16, 12], [0, 12], [0, 0]], [[3, 3], [13, 3], [13, 9], [3, 9], [3, 3]]]
+start: [5.0, 1.5, 0.0]
+goals: {far: [11.0, 10.5]}
+"""
+TEACHER = Oracle(tolerance_v=0.15, tolerance_omega=0.2)
+
+
+@pytest.fixture(scope="module")
+def taught():
+    world = parse_world(RING, "ring.yaml")
+    brain = Brain(tree=IHDRRegressor(n_f=32))
+    result = drive(Simulator(world, seed=0), brain, seconds=150, teacher=TEACHER)
+    return world, brain, result
+
+
+def test_the_teacher_keeps_the_robot_safe_while_it_learns(taught):
+    _, brain, result = taught
+    assert result.collisions == 0 and result.imposed == brain.samples > 200
+    assert result.path_length > 15 and result.min_clearance > 0.05
+
+
+def test_a_taught_brain_drives_on_its_own_and_an_untaught_one_does_not(taught):
+    world, brain, _ = taught
+    alone = drive(Simulator(world, seed=1), brain, seconds=90)
+    assert alone.collisions == 0 and alone.path_length > 8.0
+    untaught = drive(Simulator(world, seed=1), Brain(), seconds=90)
+    assert untaught.path_length == 0.0
+
+
+def test_the_teacher_intervenes_only_when_the_robot_is_wrong():
+    world = parse_world(RING)
+    sim = Simulator(world, laser=Laser(noise_sd=0.0), seed=0)
+    scan = sim.reset().scan
+    good = TEACHER.action(scan, sim.laser.bearings, sim.laser.max_range, 0.0)
+    assert good[0] > 0  # a free corridor ahead: it drives
+    assert TEACHER.intervene(good, scan, sim.laser.bearings, sim.laser.max_range, 0.0) is None
+    wrong = np.array([1.0, math.pi / 2])  # hard left into the inner wall
+    lesson = TEACHER.intervene(wrong, scan, sim.laser.bearings, sim.laser.max_range, 0.0)
+    assert lesson is not None and abs(lesson[1]) < math.pi / 2
+
+
+def test_brains_round_trip_and_act_the_same(taught, tmp_path):
+    world, brain, _ = taught
+    brain.save(tmp_path / "b.dav")
+    back = Brain.load(tmp_path / "b.dav")
+    scan = Simulator(world, seed=3).reset().scan
+    x1, _, _ = brain.features(scan, (0.3, 0.1), 0.2)
+    x2, _, _ = back.features(scan, (0.3, 0.1), 0.2)
+    np.testing.assert_array_equal(x1, x2)
+    np.testing.assert_array_equal(brain.act(x1), back.act(x2))
+    with pytest.raises(ValueError, match="untrained brain"):
+        Brain().save(tmp_path / "empty.dav")
+    (tmp_path / "junk.dav").write_bytes(b"junk")
+    with pytest.raises(BrainFileError, match="not a Dav file"):
+        Brain.load(tmp_path / "junk.dav")
+
+
+def test_train_and_navigate_from_the_command_line(tmp_path):
+    (tmp_path / "ring.yaml").write_text(RING)
+    runner = CliRunner()
+    world, brain = str(tmp_path / "ring.yaml"), str(tmp_path / "ring.dav")
+    r = runner.invoke(app, ["train", "--world", world, "--out", brain, "--minutes", "1"])
+    assert r.exit_code == 0, r.output
+    r = runner.invoke(
+        app,
+        ["navigate", "--world", world, "--brain", brain, "--wander", "--minutes", "0.5", "--json"],
+    )
+    assert r.exit_code == 0, r.output
+    figures = json.loads(r.output)
+    assert set(figures) >= {"success", "collisions", "time", "path_length", "min_clearance"}
+    assert 0 < figures["time"] <= 30.0 + 1e-6
+    assert figures["success"] == (figures["collisions"] == 0)
+    r = runner.invoke(app, ["navigate", "--world", world, "--brain", brain, "--goal", "nowhere"])
+    assert r.exit_code != 0 and "far" in r.output
