@@ -42,6 +42,7 @@ bench: $(BUILT)
 	$(PY) bench/ihdr_scaling.py
 	$(PY) bench/sim.py
 	$(PY) bench/planner.py
+	$(PY) bench/navigator.py
 
 clean:
 	rm -rf $(VENV) target results
