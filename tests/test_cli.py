@@ -50,3 +50,15 @@ def test_world_show_names_a_bad_world():
 def test_world_list():
     result = runner.invoke(app, ["world", "list"])
     assert "unknown-obstacles" in result.output.split()
+
+
+def test_experiment_planner_costs_quick(tmp_path):
+    result = runner.invoke(app, ["experiment", "planner-costs", "--quick", "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    m = json.loads((tmp_path / "results.json").read_text())["metrics"]
+    assert m["c_turning"] < m["b_turning"]  # the turning term straightens the path
+    assert m["d_clearance"] > m["c_clearance"]  # the repulsive term keeps it off obstacles
+    assert m["b_length"] < m["a_length"]  # the length term shortens it
+    assert m["f_reached"] == 1.0 and m["f_collisions"] == 0 and m["f_replans"] >= 1
+    for png in ("costs_a_to_c.png", "costs_d_to_f.png"):
+        assert (tmp_path / png).read_bytes()[:4] == b"\x89PNG"

@@ -318,26 +318,38 @@ def unknown_obstacles() -> None:
 
 
 def planner_30x25() -> None:
-    # Fig. 5.6: a 30 m x 25 m planning world; a U-shaped obstacle opening away from the start.
+    # Fig. 5.6: a 30 m x 25 m planning world. A U-shaped obstacle opens towards the start, on the
+    # straight line to the goal: a local-minimum trap for a reactive robot.
     outer = [[[0, 0], [30, 0], [30, 25], [0, 25], [0, 0]]]
     known = [
-        [(6, 4), (9, 4), (9, 10), (6, 10)],
-        [(12, 14), (18, 14), (18, 16), (12, 16)],
-        [(21, 3), (24, 3), (24, 8), (21, 8)],
-        [(4, 16), (8, 16), (8, 21), (4, 21)],
+        [(5, 9), (8, 9), (8, 14), (5, 14)],
+        [(9, 1.5), (13, 1.5), (13, 5), (9, 5)],
+        [(20, 3), (25, 3), (25, 6), (20, 6)],
+        [(6, 18), (11, 18), (11, 22), (6, 22)],
+        [(22, 20), (26, 20), (26, 23), (22, 23)],
     ]
-    u_shape = [(18, 8), (20, 8), (20, 12), (25, 12), (25, 8), (27, 8), (27, 14), (18, 14)]
+    u_shape = [
+        (13, 9),
+        (20, 9),
+        (20, 17),
+        (13, 17),
+        (13, 16.4),
+        (19.4, 16.4),
+        (19.4, 9.6),
+        (13, 9.6),
+    ]
     write(
         "planner-30x25",
         {
             "size": [30.0, 25.0],
             "walls": outer,
             "obstacles": [poly(s) for s in known] + [poly(u_shape, known=False)],
-            "start": [2.0, 2.0, 0.0],
-            "goals": {"goal": [22.5, 10.0], "far": [27.0, 22.0]},
+            "start": [2.0, 12.0, 0.0],
+            "goals": {"goal": [27.0, 13.0]},
             "meta": {
-                "notes": "Fig. 5.6: the U-shaped obstacle is marked unknown for the "
-                "re-planning cases (e)-(f); rasterise with unknown=True for (a)-(d)."
+                "notes": "Fig. 5.6: the U-shaped obstacle (opening towards the start) is "
+                "marked unknown for the re-planning cases (e)-(f); rasterise with "
+                "unknown=True for (a)-(d)."
             },
         },
     )

@@ -24,15 +24,21 @@ def test_beacons_are_seen_in_range_and_view_only():
     sim = Simulator(parse_world(HALL), laser=Laser(noise_sd=0.0), seed=0)
     obs = observe_beacons(sim, sigma_range=0.0, sigma_bearing=0.0)
     # Facing +x from (4, 3): (10, 0), (20, 0), (20, 7), (20, 14), (10, 14) are in front.
-    want = sorted(math.hypot(mx - 4, my - 3) for mx, my in
-                  [(10, 0), (20, 0), (20, 7), (20, 14), (10, 14)])
+    want = sorted(
+        math.hypot(mx - 4, my - 3) for mx, my in [(10, 0), (20, 0), (20, 7), (20, 14), (10, 14)]
+    )
     assert sorted(obs[:, 0]) == pytest.approx(want)
 
 
 def test_filter_error_stays_bounded_while_odometry_drifts():
     world = parse_world(HALL)
-    sim = Simulator(world, encoder_noise=0.2, laser=Laser(noise_sd=0.0), seed=4,
-                    limits=Limits(accel=5.0, alpha=10.0))
+    sim = Simulator(
+        world,
+        encoder_noise=0.2,
+        laser=Laser(noise_sd=0.0),
+        seed=4,
+        limits=Limits(accel=5.0, alpha=10.0),
+    )
     ekf = PoseFilter(world.start, world.landmarks, Noise(velocity=0.1, turn=0.1))
     odo_errors, ekf_errors = [], []
     for i in range(1200):  # two minutes on a circle of radius 2 m around (4, 5)

@@ -3,10 +3,11 @@
 Each module holds one experiment as ``run(ctx) -> Report`` (see :mod:`.runner`).
 """
 
-from dav.experiments import ihdr_cross
+from dav.experiments import ihdr_cross, planner_costs
 
 EXPERIMENTS = {
     "ihdr-cross": ihdr_cross.run,
+    "planner-costs": planner_costs.run,
 }
 
 __all__ = ["EXPERIMENTS"]

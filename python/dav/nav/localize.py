@@ -25,8 +25,13 @@ class Noise:
 class PoseFilter:
     """EKF over (x, y, yaw) with known landmarks."""
 
-    def __init__(self, pose, landmarks: np.ndarray, noise: Noise | None = None,
-                 covariance: np.ndarray | None = None):
+    def __init__(
+        self,
+        pose,
+        landmarks: np.ndarray,
+        noise: Noise | None = None,
+        covariance: np.ndarray | None = None,
+    ):
         self.x = np.array(pose, dtype=np.float64)
         if self.x.shape != (3,) or not np.isfinite(self.x).all():
             raise ValueError(f"pose must be finite (x, y, yaw), got {pose}")

@@ -64,6 +64,8 @@ class Oracle:
         free, clear = self._clearance(pts, self._v, self._w, velocity)
         nearest = float(ranges.min()) - self.half_width
         cap = self.v_max * float(np.clip(nearest / self.slow_clearance, 0.25, 1.0))
+        # A careful driver also slows down to turn towards a heading far off its nose.
+        cap = min(cap, self.v_max * float(np.clip(1.0 - abs(heading) / (math.pi / 2), 0.2, 1.0)))
         safe = (free >= self.horizon) & (clear >= self.margin) & (self._v <= cap + 1e-9)
         moving = safe & (self._v > 0)
         if not moving.any():

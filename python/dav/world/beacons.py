@@ -11,8 +11,13 @@ import math
 import numpy as np
 
 
-def observe_beacons(sim, *, sigma_range: float = 0.05, sigma_bearing: float = 0.01,
-                    rng: np.random.Generator | None = None) -> np.ndarray:
+def observe_beacons(
+    sim,
+    *,
+    sigma_range: float = 0.05,
+    sigma_bearing: float = 0.01,
+    rng: np.random.Generator | None = None,
+) -> np.ndarray:
     """(k, 2) noisy (range, bearing) of the visible landmarks, bearing in the robot frame."""
     rng = sim.rng if rng is None else rng
     x, y, yaw = sim.pose

@@ -4,14 +4,14 @@ size: [30.0, 25.0]
 walls:
   - [[0, 0], [30, 0], [30, 25], [0, 25], [0, 0]]
 obstacles:
-  - {"polygon": [[6.0, 4.0], [9.0, 4.0], [9.0, 10.0], [6.0, 10.0]], "known": true}
-  - {"polygon": [[12.0, 14.0], [18.0, 14.0], [18.0, 16.0], [12.0, 16.0]], "known": true}
-  - {"polygon": [[21.0, 3.0], [24.0, 3.0], [24.0, 8.0], [21.0, 8.0]], "known": true}
-  - {"polygon": [[4.0, 16.0], [8.0, 16.0], [8.0, 21.0], [4.0, 21.0]], "known": true}
-  - {"polygon": [[18.0, 8.0], [20.0, 8.0], [20.0, 12.0], [25.0, 12.0], [25.0, 8.0], [27.0, 8.0], [27.0, 14.0], [18.0, 14.0]], "known": false}
-start: [2.0, 2.0, 0.0]
+  - {"polygon": [[5.0, 9.0], [8.0, 9.0], [8.0, 14.0], [5.0, 14.0]], "known": true}
+  - {"polygon": [[9.0, 1.5], [13.0, 1.5], [13.0, 5.0], [9.0, 5.0]], "known": true}
+  - {"polygon": [[20.0, 3.0], [25.0, 3.0], [25.0, 6.0], [20.0, 6.0]], "known": true}
+  - {"polygon": [[6.0, 18.0], [11.0, 18.0], [11.0, 22.0], [6.0, 22.0]], "known": true}
+  - {"polygon": [[22.0, 20.0], [26.0, 20.0], [26.0, 23.0], [22.0, 23.0]], "known": true}
+  - {"polygon": [[13.0, 9.0], [20.0, 9.0], [20.0, 17.0], [13.0, 17.0], [13.0, 16.4], [19.4, 16.4], [19.4, 9.6], [13.0, 9.6]], "known": false}
+start: [2.0, 12.0, 0.0]
 goals:
-  goal: [22.5, 10.0]
-  far: [27.0, 22.0]
+  goal: [27.0, 13.0]
 meta:
-  notes: "Fig. 5.6: the U-shaped obstacle is marked unknown for the re-planning cases (e)-(f); rasterise with unknown=True for (a)-(d)."
+  notes: "Fig. 5.6: the U-shaped obstacle (opening towards the start) is marked unknown for the re-planning cases (e)-(f); rasterise with unknown=True for (a)-(d)."
