@@ -62,3 +62,22 @@ def test_experiment_planner_costs_quick(tmp_path):
     assert m["f_reached"] == 1.0 and m["f_collisions"] == 0 and m["f_replans"] >= 1
     for png in ("costs_a_to_c.png", "costs_d_to_f.png"):
         assert (tmp_path / png).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_experiment_attention_quick(tmp_path):
+    result = runner.invoke(
+        app, ["experiment", "attention", "--quick", "--out", str(tmp_path), "--workers", "1"]
+    )
+    assert result.exit_code == 0, result.output
+    doc = json.loads((tmp_path / "results.json").read_text())
+    m = doc["metrics"]
+    assert m["samples"] > 500 and m["runs"] == 10
+    # Table 5.2's direction: attention lowers the cross-validated error of both outputs.
+    assert m["loo_error_omega_attention"] < m["loo_error_omega_no_attention"]
+    assert m["loo_error_v_attention"] < m["loo_error_v_no_attention"]
+    assert 0.0 <= m["success_attention"] <= 1.0
+    from dav.nav.navigator import Brain
+
+    for name in ("brain-attention.dav", "brain-no-attention.dav"):
+        assert Brain.load(tmp_path / name).samples == m["samples"]
+    assert Brain.load(tmp_path / "brain-no-attention.dav").attention is None

@@ -25,6 +25,7 @@ def experiment(
     quick: Annotated[bool, typer.Option("--quick", help="A small version, for CI.")] = False,
     out: Annotated[Path | None, typer.Option(help="Output folder (default results/NAME).")] = None,
     seed: Annotated[int, typer.Option(help="Seed of every random stream.")] = 0,
+    workers: Annotated[int, typer.Option(help="Worker processes for independent runs.")] = 2,
 ) -> None:
     """Re-runs an experiment of the dissertation; writes OUT/results.json and PNG plots."""
     from dav.experiments import EXPERIMENTS
@@ -45,6 +46,7 @@ def experiment(
         quick=quick,
         seed=seed,
         out=out if out is not None else Path("results") / name,
+        workers=workers,
     )
 
 

@@ -3,9 +3,10 @@
 Each module holds one experiment as ``run(ctx) -> Report`` (see :mod:`.runner`).
 """
 
-from dav.experiments import ihdr_cross, planner_costs
+from dav.experiments import attention, ihdr_cross, planner_costs
 
 EXPERIMENTS = {
+    "attention": attention.run,
     "ihdr-cross": ihdr_cross.run,
     "planner-costs": planner_costs.run,
 }

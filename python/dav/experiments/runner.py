@@ -26,6 +26,7 @@ class Context:
     quick: bool
     seed: int
     out: Path
+    workers: int = 2
     console: Console = field(default_factory=Console)
 
     def rng(self, stream: int = 0) -> np.random.Generator:
@@ -101,9 +102,14 @@ def execute(
     quick: bool,
     seed: int,
     out: Path,
+    workers: int = 2,
     console: Console | None = None,
 ) -> Path:
-    ctx = Context(name=name, quick=quick, seed=seed, out=out, console=console or Console())
+    if workers < 1:
+        raise ValueError(f"workers must be at least 1, got {workers}")
+    ctx = Context(
+        name=name, quick=quick, seed=seed, out=out, workers=workers, console=console or Console()
+    )
     out.mkdir(parents=True, exist_ok=True)
     report = run(ctx)
     path = write_results(ctx, report)

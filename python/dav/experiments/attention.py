@@ -1,0 +1,189 @@
+"""Experiment ``attention``: attention makes the learned navigator generalise (thesis 5.5.1).
+
+Two IHDR trees learn at once from the same teacher on the 16 scenes of ``scenarios-16``: one
+sees the post-attentional scan (eqs. 5.3-5.5), the other the raw scan. The teacher imposes every
+action (each sample is labelled, as in the thesis) while driving from each scene's start
+towards its goal along the planner's heading. Then: a 10-bin leave-one-out error of each tree's
+outputs (Table 5.2), and runs from random free starts in ``corridor-obstacles`` (a world never
+seen in training), a run succeeding after 3 minutes without a collision (Table 5.3), with a
+10-minute run plotted for each tree (Fig. 5.9). Both brains are saved in the output folder.
+"""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+
+from dav.experiments.runner import Context, Report
+from dav.learn import IHDRRegressor
+from dav.nav.drive import drive
+from dav.nav.navigator import Brain, relative
+from dav.nav.planner import CostWeights, GridPlanner, HeadingSmoother
+from dav.plotting import figure, save
+from dav.teach.oracle import Oracle
+from dav.world import load_world
+from dav.world.draw import draw_trajectory, draw_world
+from dav.world.grid import rasterise
+from dav.world.sim import Simulator
+
+THRESHOLD = 2.0  # T of eq. 5.5, metres (the thesis gives none)
+TEACHER = Oracle()
+
+
+def new_brain(attention: float | None) -> Brain:
+    return Brain(tree=IHDRRegressor(n_f=32), attention=attention)
+
+
+def teach(brains: list[Brain], ctx: Context, samples: int) -> dict[str, list]:
+    """Drives every scene with the teacher imposing each action; all brains learn it. Returns
+    the labelled samples (the raw scans, velocities, headings, actions) for cross-validation."""
+    world = load_world("scenarios-16")
+    planner = GridPlanner(rasterise(world, 0.1), CostWeights(beta=1.0, delta=0.05))
+    scenes = world.meta["scenarios"]
+    per_scene = max(1, samples // len(scenes))
+    log = {"scan": [], "velocity": [], "heading": [], "action": []}
+    for k, scene in enumerate(scenes):
+        goal = world.goals[scene["goal"]]
+        planner.plan(goal)
+        sim = Simulator(world, seed=ctx.seed * 100 + k)
+        result = sim.reset(scene["start"])
+        smoother = HeadingSmoother(10)
+        for _ in range(per_scene):
+            planned = planner.heading(result.pose)
+            heading = 0.0 if planned is None else relative(smoother(planned), result.pose[2])
+            velocity = (result.velocity[0], result.velocity[2])
+            action = TEACHER.action(
+                result.scan, sim.laser.bearings, sim.laser.max_range, heading, velocity
+            )
+            for brain in brains:
+                _, z, _ = brain.features(result.scan, velocity, heading)
+                brain.learn(z, velocity, heading, action)
+            for key, value in zip(log, (result.scan, velocity, heading, action), strict=True):
+                log[key].append(np.asarray(value, dtype=np.float64))
+            result = sim.step(action)
+            if math.hypot(*(np.asarray(goal) - result.pose[:2])) < 0.5 or result.collision:
+                result = sim.reset(scene["start"])
+                smoother = HeadingSmoother(10)
+    return {k: np.array(v) for k, v in log.items()}
+
+
+def leave_one_out(log: dict, attention: float | None, bins: int = 10) -> np.ndarray:
+    """Mean absolute error of (v, omega) over the held-out bins (each tree trained on the
+    other nine, in the order the samples were taught)."""
+    n = len(log["action"])
+    folds = np.array_split(np.arange(n), bins)
+    errors = []
+    for held in folds:
+        brain = new_brain(attention)
+        train = np.setdiff1d(np.arange(n), held)
+        for i in train:
+            _, z, _ = brain.features(log["scan"][i], log["velocity"][i], log["heading"][i])
+            brain.learn(z, log["velocity"][i], log["heading"][i], log["action"][i])
+        for i in held:
+            x, _, _ = brain.features(log["scan"][i], log["velocity"][i], log["heading"][i])
+            errors.append(np.abs(brain.act(x) - log["action"][i]))
+    return np.mean(errors, axis=0)
+
+
+def free_starts(world, count: int, rng: np.random.Generator) -> list[tuple[float, float, float]]:
+    """Random poses in the corridor (within 0.6 m of its centreline, ``meta.loop``), facing
+    either way along it, with the footprint free."""
+    loop = np.asarray(world.meta["loop"], dtype=np.float64)
+    seg = np.diff(loop, axis=0)
+    lengths = np.hypot(*seg.T)
+    sim = Simulator(world, seed=0)
+    starts = []
+    while len(starts) < count:
+        k = int(rng.choice(len(seg), p=lengths / lengths.sum()))
+        u = seg[k] / lengths[k]
+        p = (
+            loop[k]
+            + rng.uniform(0, lengths[k]) * u
+            + rng.uniform(-0.6, 0.6) * np.array([-u[1], u[0]])
+        )
+        yaw = math.atan2(u[1], u[0]) + (math.pi if rng.random() < 0.5 else 0.0)
+        pose = (float(p[0]), float(p[1]), math.remainder(yaw + rng.uniform(-0.3, 0.3), math.tau))
+        if not sim.blocked(np.array(pose)) and sim.index.clearance(pose[0], pose[1], 1.0) > 0.5:
+            starts.append(pose)
+    return starts
+
+
+def one_run(args) -> tuple[bool, int, float]:
+    path, pose, seed, seconds = args
+    brain = Brain.load(path)
+    sim = Simulator(load_world("corridor-obstacles"), seed=seed)
+    sim.reset(pose)
+    r = drive(sim, brain, seconds=seconds)
+    return r.success, r.collisions, r.time
+
+
+def run(ctx: Context) -> Report:
+    samples = 600 if ctx.quick else 2000
+    runs = 10 if ctx.quick else 100
+    seconds = 60.0 if ctx.quick else 180.0
+    brains = {"attention": new_brain(THRESHOLD), "no_attention": new_brain(None)}
+    with ctx.progress() as bar:
+        task = bar.add_task("teaching both trees on scenarios-16", total=1)
+        log = teach(list(brains.values()), ctx, samples)
+        bar.advance(task)
+        paths = {}
+        for name, brain in brains.items():
+            paths[name] = ctx.out / f"brain-{name.replace('_', '-')}.dav"
+            brain.save(paths[name])
+        task = bar.add_task("leave-one-out, 10 bins", total=2)
+        loo = {}
+        for name, brain in brains.items():
+            loo[name] = leave_one_out(log, brain.attention)
+            bar.advance(task)
+        world = load_world("corridor-obstacles")
+        starts = free_starts(world, runs, ctx.rng(7))
+        success = {}
+        for name in brains:
+            task = bar.add_task(f"{runs} runs of {seconds:.0f} s, {name}", total=runs)
+            jobs = [(paths[name], s, ctx.seed * 1000 + i, seconds) for i, s in enumerate(starts)]
+            with ProcessPoolExecutor(max_workers=ctx.workers) as pool:
+                outcomes = []
+                for outcome in pool.map(one_run, jobs):
+                    outcomes.append(outcome)
+                    bar.advance(task)
+            success[name] = float(np.mean([ok for ok, _, _ in outcomes]))
+    metrics = {
+        "samples": len(log["action"]),
+        "loo_error_omega_attention": float(loo["attention"][1]),
+        "loo_error_omega_no_attention": float(loo["no_attention"][1]),
+        "loo_error_v_attention": float(loo["attention"][0]),
+        "loo_error_v_no_attention": float(loo["no_attention"][0]),
+        "success_attention": success["attention"],
+        "success_no_attention": success["no_attention"],
+        "runs": runs,
+    }
+    long_run = 600.0 if not ctx.quick else 120.0
+    fig, axes = figure(ncols=2, width=6.0, height=3.5)
+    for ax, (name, path) in zip(axes, paths.items(), strict=True):
+        sim = Simulator(world, seed=ctx.seed)
+        sim.reset(starts[0])
+        r = drive(sim, Brain.load(path), seconds=long_run, stop_on_collision=False)
+        draw_world(ax, world)
+        draw_trajectory(ax, r.trajectory, lw=0.6)
+        ax.set_title(
+            f"{name.replace('_', ' ')}: {long_run / 60:.0f} min, {r.collisions} collisions",
+            fontsize=8,
+        )
+        metrics[f"long_run_collisions_{name}"] = r.collisions
+    plots = [save(fig, ctx.out / "long_runs.png")]
+    thesis = {
+        "loo_error_omega_attention": 0.05,
+        "loo_error_omega_no_attention": 0.09,
+        "loo_error_v_attention": 0.005,
+        "loo_error_v_no_attention": 0.007,
+        "success_attention": 0.91,
+        "success_no_attention": 0.63,
+        "samples": 1971,
+    }
+    notes = {
+        "loo_error_omega_attention": "thesis: heading error on [0, pi] (Table 5.2)",
+        "success_attention": "3 minutes without a collision (Table 5.3)",
+    }
+    return Report(metrics=metrics, thesis=thesis, notes=notes, plots=plots)
