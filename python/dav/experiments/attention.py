@@ -29,43 +29,62 @@ from dav.world.grid import rasterise
 from dav.world.sim import Simulator
 
 THRESHOLD = 2.0  # T of eq. 5.5, metres (the thesis gives none)
-TEACHER = Oracle()
+TEACHER = Oracle(tolerance_v=0.15, tolerance_omega=0.2)
 
 
 def new_brain(attention: float | None) -> Brain:
     return Brain(tree=IHDRRegressor(n_f=32), attention=attention)
 
 
-def teach(brains: list[Brain], ctx: Context, samples: int) -> dict[str, list]:
-    """Drives every scene with the teacher imposing each action; all brains learn it. Returns
-    the labelled samples (the raw scans, velocities, headings, actions) for cross-validation."""
+def teach(
+    brains: list[Brain], ctx: Context, samples: int, give_heading: bool = False
+) -> dict[str, list]:
+    """Teaches on every scene in turn until ``samples`` actions have been imposed.
+
+    The first brain drives (it performs while it learns); the teacher intervenes when its
+    action is unsafe or off the mark, and every brain learns each imposed action, so both trees
+    see the same labelled samples, gathered where the driving brain's own mistakes lead (as
+    the thesis's trainers corrected the robot). The teacher steers towards the scene's goal
+    along the planner's heading; the brains are told that heading only with ``give_heading``
+    (Example 1 learns obstacle avoidance alone, without goal headings: Example 3 adds them).
+    Returns the labelled samples (raw scans, velocities, headings as the brains saw them,
+    actions) for the cross-validation.
+    """
     world = load_world("scenarios-16")
     planner = GridPlanner(rasterise(world, 0.1), CostWeights(beta=1.0, delta=0.05))
     scenes = world.meta["scenarios"]
-    per_scene = max(1, samples // len(scenes))
     log = {"scan": [], "velocity": [], "heading": [], "action": []}
-    for k, scene in enumerate(scenes):
+    episode = 0
+    while len(log["action"]) < samples:
+        scene = scenes[episode % len(scenes)]
         goal = world.goals[scene["goal"]]
         planner.plan(goal)
-        sim = Simulator(world, seed=ctx.seed * 100 + k)
+        sim = Simulator(world, seed=ctx.seed * 1000 + episode)
         result = sim.reset(scene["start"])
         smoother = HeadingSmoother(10)
-        for _ in range(per_scene):
+        for _ in range(300):  # at most 30 s a visit
+            if len(log["action"]) >= samples:
+                break
             planned = planner.heading(result.pose)
-            heading = 0.0 if planned is None else relative(smoother(planned), result.pose[2])
+            intent = 0.0 if planned is None else relative(smoother(planned), result.pose[2])
+            heading = intent if give_heading else 0.0
             velocity = (result.velocity[0], result.velocity[2])
-            action = TEACHER.action(
-                result.scan, sim.laser.bearings, sim.laser.max_range, heading, velocity
+            x, _, _ = brains[0].features(result.scan, velocity, heading)
+            action = brains[0].act(x)
+            lesson = TEACHER.intervene(
+                action, result.scan, sim.laser.bearings, sim.laser.max_range, intent, velocity
             )
-            for brain in brains:
-                _, z, _ = brain.features(result.scan, velocity, heading)
-                brain.learn(z, velocity, heading, action)
-            for key, value in zip(log, (result.scan, velocity, heading, action), strict=True):
-                log[key].append(np.asarray(value, dtype=np.float64))
+            if lesson is not None:
+                for brain in brains:
+                    _, z, _ = brain.features(result.scan, velocity, heading)
+                    brain.learn(z, velocity, heading, lesson)
+                for key, value in zip(log, (result.scan, velocity, heading, lesson), strict=True):
+                    log[key].append(np.asarray(value, dtype=np.float64))
+                action = lesson
             result = sim.step(action)
             if math.hypot(*(np.asarray(goal) - result.pose[:2])) < 0.5 or result.collision:
-                result = sim.reset(scene["start"])
-                smoother = HeadingSmoother(10)
+                break
+        episode += 1
     return {k: np.array(v) for k, v in log.items()}
 
 
@@ -149,8 +168,12 @@ def run(ctx: Context) -> Report:
                     outcomes.append(outcome)
                     bar.advance(task)
             success[name] = float(np.mean([ok for ok, _, _ in outcomes]))
+    actions = log["action"]
+    constant = np.mean(np.abs(actions - actions.mean(axis=0)), axis=0)
     metrics = {
         "samples": len(log["action"]),
+        "loo_error_omega_constant": float(constant[1]),
+        "loo_error_v_constant": float(constant[0]),
         "loo_error_omega_attention": float(loo["attention"][1]),
         "loo_error_omega_no_attention": float(loo["no_attention"][1]),
         "loo_error_v_attention": float(loo["attention"][0]),

@@ -41,7 +41,13 @@ class Context:
     sample it trains on); ``vector`` normalises with the current ones.
     """
 
-    def __init__(self, n_ranges: int = 361, amnesic: Amnesic | None = None):
+    def __init__(
+        self,
+        n_ranges: int = 361,
+        amnesic: Amnesic | None = None,
+        weights: dict[str, float] | None = None,
+    ):
+        self.weights = {"r": 1.0, "v": 1.0, "theta": 1.0} | (weights or {})
         self.parts = {
             "r": RunningScatter(n_ranges, amnesic),
             "v": RunningScatter(2, amnesic),
@@ -68,7 +74,9 @@ class Context:
     def vector(self, z, v, theta) -> np.ndarray:
         """x(t) of eq. 5.1 (length n_ranges + 3)."""
         got = self._split(z, v, theta)
-        return np.concatenate([(got[k] - p.mean) / p.scale for k, p in self.parts.items()])
+        return np.concatenate(
+            [self.weights[k] * (got[k] - p.mean) / p.scale for k, p in self.parts.items()]
+        )
 
     @property
     def range_mean(self) -> np.ndarray:
