@@ -33,7 +33,10 @@ TEACHER = Oracle(tolerance_v=0.15, tolerance_omega=0.2)
 
 
 def new_brain(attention: float | None) -> Brain:
-    return Brain(tree=IHDRRegressor(n_f=32), attention=attention)
+    """A navigation brain: nearest-prototype leaves, because a teacher's actions are
+    multimodal (an obstacle can be passed on either side) and a local regression would average
+    the two ways into the obstacle; the thesis's retrieval likewise picks one primed context."""
+    return Brain(tree=IHDRRegressor(n_f=32, leaf_model="nn"), attention=attention)
 
 
 def teach(

@@ -71,6 +71,7 @@ def drive(
     result = sim._result(np.zeros(8), sim.velocity, False, True)
     poses = [sim.pose.copy()]
     collisions, imposed, length, least = 0, 0, 0.0, math.inf
+    touching = False
     steps = int(round(seconds / dt))
     success = False
     for _ in range(steps):
@@ -111,9 +112,10 @@ def drive(
                 {"result": result, "action": action, "heading": heading, "attention": attention}
             )
         if result.collision:
-            collisions += 1
+            collisions += not touching  # a collision is counted once, however long it lasts
             if stop_on_collision:
                 break
+        touching = result.collision
     if goal is None:
         success = collisions == 0
     return RunResult(success, collisions, sim.time, length, least, imposed, np.array(poses))
