@@ -82,3 +82,16 @@ def test_experiment_attention_quick(tmp_path):
     for name in ("brain-attention.dav", "brain-no-attention.dav"):
         assert Brain.load(tmp_path / name).samples == m["samples"]
     assert Brain.load(tmp_path / "brain-no-attention.dav").attention is None
+
+
+def test_experiment_navigate_quick(tmp_path):
+    result = runner.invoke(app, ["experiment", "navigate", "--quick", "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    m = json.loads((tmp_path / "results.json").read_text())["metrics"]
+    # The planner with either baseline controller reaches all four goals without a collision.
+    for name in ("dwa", "oracle"):
+        assert m[f"{name}_goals_reached"] == 4
+        assert all(m[f"{name}_G{i}_collisions"] == 0 for i in range(1, 5))
+    # The learned navigator, taught only on scenarios-16, reaches most of them.
+    assert m["learned_goals_reached"] >= 2
+    assert (tmp_path / "brain-navigate.dav").exists()

@@ -282,7 +282,16 @@ def unknown_obstacles() -> None:
     # Fig. 5.11: 43 m x 30 m, every obstacle unknown in advance, a U-shaped one hiding G3.
     outer = [[[0, 0], [43, 0], [43, 30], [0, 30], [0, 0]]]
     u_shape = Polygon(
-        [(15, 22), (21, 22), (21, 29), (20.4, 29), (20.4, 22.6), (15.6, 22.6), (15.6, 29), (15, 29)]
+        [
+            (15, 22),
+            (21, 22),
+            (21, 27.8),
+            (20.4, 27.8),
+            (20.4, 22.6),
+            (15.6, 22.6),
+            (15.6, 27.8),
+            (15, 27.8),
+        ]
     )
     shapes = [
         list(u_shape.exterior.coords)[:-1],

@@ -43,8 +43,9 @@ class RunResult:
 
 def drive(
     sim: Simulator,
-    brain: Brain,
+    brain: Brain | None,
     *,
+    controller=None,
     seconds: float,
     goal=None,
     planner: GridPlanner | None = None,
@@ -57,6 +58,9 @@ def drive(
 ) -> RunResult:
     """Runs one episode from the simulator's current state.
 
+    ``controller`` (an object with ``action(ranges, bearings, max_range, heading, velocity)``,
+    such as the oracle or the dynamic window baseline) drives instead of a brain.
+
     With ``goal`` the episode succeeds on reaching it (within ``goal_radius``); without, it
     succeeds by lasting ``seconds`` without a collision (wandering). A ``planner`` gives the
     heading towards the goal (re-planned inside ``scope`` when the path is obstructed);
@@ -64,6 +68,10 @@ def drive(
     """
     laser = sim.laser
     smoother = HeadingSmoother(10)
+    if (brain is None) == (controller is None):
+        raise ValueError("drive needs exactly one of a brain and a controller")
+    if teacher is not None and brain is None:
+        raise ValueError("a teacher needs a brain to teach")
     if planner is not None:
         if goal is None:
             raise ValueError("a planner needs a goal")
@@ -91,8 +99,14 @@ def drive(
         elif goal is not None:
             heading = relative(math.atan2(goal[1] - pose[1], goal[0] - pose[0]), pose[2])
         velocity = (result.velocity[0], result.velocity[2])
-        x, z, attention = brain.features(result.scan, velocity, heading)
-        action = brain.act(x)
+        attention = None
+        if controller is not None:
+            action = controller.action(
+                result.scan, laser.bearings, laser.max_range, heading, velocity
+            )
+        else:
+            x, z, attention = brain.features(result.scan, velocity, heading)
+            action = brain.act(x)
         if teacher is not None:
             lesson = teacher.intervene(
                 action, result.scan, laser.bearings, laser.max_range, heading, velocity

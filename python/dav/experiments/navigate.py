@@ -1,0 +1,68 @@
+"""Experiment ``navigate``: goal-directed navigation among unknown obstacles (thesis Fig. 5.11).
+
+From the start (4.8, 3.0) of ``unknown-obstacles`` to G1-G4 on a 10 cm grid whose obstacles
+are all unknown, re-planning within a 15 m sensing scope. Three drivers follow the planner's
+heading: the learned navigator (an IHDR brain taught on ``scenarios-16`` with goal headings,
+thesis Example 3), the dynamic window baseline and the scripted teacher itself.
+"""
+
+from __future__ import annotations
+
+from dav.experiments.attention import THRESHOLD, new_brain, teach
+from dav.experiments.runner import Context, Report
+from dav.nav.drive import drive
+from dav.nav.dwa import DynamicWindow
+from dav.nav.planner import CostWeights, GridPlanner
+from dav.plotting import figure, save
+from dav.teach.oracle import Oracle
+from dav.world import load_world
+from dav.world.draw import draw_trajectory, draw_world
+from dav.world.grid import rasterise
+from dav.world.sim import Simulator
+
+SCOPE = 15.0
+
+
+def run(ctx: Context) -> Report:
+    world = load_world("unknown-obstacles")
+    seconds = 150.0 if ctx.quick else 300.0
+    with ctx.progress() as bar:
+        task = bar.add_task("teaching a brain on scenarios-16 with goal headings", total=1)
+        brain = new_brain(THRESHOLD)
+        teach([brain], ctx, 600 if ctx.quick else 2000, give_heading=True)
+        brain.save(ctx.out / "brain-navigate.dav")
+        bar.advance(task)
+        drivers = {"learned": None, "dwa": DynamicWindow(), "oracle": Oracle()}
+        goals = list(world.goals)
+        task = bar.add_task("driving to G1-G4", total=len(drivers) * len(goals))
+        metrics, trails = {}, {}
+        for name, controller in drivers.items():
+            for g in goals:
+                planner = GridPlanner(rasterise(world, 0.1), CostWeights(beta=1.0, delta=0.05))
+                sim = Simulator(world, seed=ctx.seed)
+                r = drive(
+                    sim,
+                    brain if controller is None else None,
+                    controller=controller,
+                    seconds=seconds,
+                    goal=world.goals[g],
+                    planner=planner,
+                    scope=SCOPE,
+                )
+                for key, value in r.summary().items():
+                    if key != "imposed":
+                        metrics[f"{name}_{g}_{key}"] = float(value)
+                trails[(name, g)] = r.trajectory
+                bar.advance(task)
+        for name in drivers:
+            metrics[f"{name}_goals_reached"] = sum(metrics[f"{name}_{g}_success"] for g in goals)
+    fig, axes = figure(ncols=3, width=5.0, height=3.8)
+    for ax, name in zip(axes, drivers, strict=True):
+        draw_world(ax, world)
+        for g in goals:
+            draw_trajectory(ax, trails[(name, g)], lw=0.8)
+        ax.set_title(f"{name}: {metrics[f'{name}_goals_reached']:.0f} of 4 goals", fontsize=8)
+    plots = [save(fig, ctx.out / "navigate.png")]
+    thesis = {"learned_goals_reached": 4.0}
+    notes = {"learned_goals_reached": "thesis: all four (Fig. 5.11)"}
+    return Report(metrics=metrics, thesis=thesis, notes=notes, plots=plots)

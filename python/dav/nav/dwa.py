@@ -1,0 +1,83 @@
+"""A dynamic window approach (Fox, Burgard & Thrun 1997): the classical local planner baseline.
+
+Each cycle it scores the commands reachable within one cycle under the acceleration limits
+(the dynamic window) that can still stop before the nearest obstacle along their arc:
+``heading`` alignment of the arc's end with the planned heading, ``clearance`` along it and
+``speed``, each normalised over the window, and executes the best.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from dav.nav.arcs import arc_clearance, scan_points
+
+
+@dataclass
+class DynamicWindow:
+    v_max: float = 1.0
+    omega_max: float = math.pi / 2
+    accel: float = 1.0
+    alpha: float = 2.0 * math.pi
+    half_length: float = 0.35
+    half_width: float = 0.35
+    horizon: float = 2.0
+    dt: float = 0.1
+    weights: tuple[float, float, float] = (0.8, 0.2, 0.3)  # heading, clearance, speed
+    samples: tuple[int, int] = (7, 15)
+    margin: float = 0.2  # least clearance (m) along an admissible arc
+
+    def action(
+        self,
+        ranges: np.ndarray,
+        bearings: np.ndarray,
+        max_range: float,
+        heading: float,
+        velocity=(0.0, 0.0),
+    ) -> np.ndarray:
+        v0, w0 = (float(c) for c in velocity)
+        v = np.linspace(
+            max(0.0, v0 - self.accel * self.dt),
+            min(self.v_max, v0 + self.accel * self.dt),
+            self.samples[0],
+        )
+        w = np.linspace(
+            max(-self.omega_max, w0 - self.alpha * self.dt),
+            min(self.omega_max, w0 + self.alpha * self.dt),
+            self.samples[1],
+        )
+        V, W = (a.ravel() for a in np.meshgrid(v, w))
+        pts = scan_points(ranges[::2], bearings[::2], max_range)
+        free, clear = arc_clearance(
+            pts,
+            V,
+            W,
+            self.half_length,
+            self.half_width,
+            self.horizon,
+            dt=0.2,
+            start=(v0, w0),
+            limits=(self.accel, self.alpha),
+        )
+        # Admissible: keeps the margin, and can brake to a stop within the free distance.
+        admissible = (V * V / (2 * self.accel) <= V * free + 1e-9) & (clear >= self.margin)
+        admissible &= free > self.dt
+        if not admissible.any():
+            return np.array([0.0, self.omega_max if heading >= 0 else -self.omega_max])
+        end_heading = W * self.horizon * 0.5
+        align = math.pi - np.abs(
+            np.remainder(heading - end_heading + math.pi, 2 * math.pi) - math.pi
+        )
+
+        def norm(a):
+            a = np.where(admissible, a, np.nan)
+            lo, hi = np.nanmin(a), np.nanmax(a)
+            return np.zeros_like(a) if hi - lo < 1e-12 else (a - lo) / (hi - lo)
+
+        h, c, s = self.weights
+        score = h * norm(align) + c * norm(np.minimum(clear, 2.0)) + s * norm(V)
+        best = int(np.nanargmax(np.where(admissible, score, np.nan)))
+        return np.array([V[best], W[best]])
