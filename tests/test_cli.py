@@ -95,3 +95,13 @@ def test_experiment_navigate_quick(tmp_path):
     # The learned navigator, taught only on scenarios-16, reaches most of them.
     assert m["learned_goals_reached"] >= 2
     assert (tmp_path / "brain-navigate.dav").exists()
+
+
+def test_experiment_corner_quick(tmp_path):
+    result = runner.invoke(app, ["experiment", "corner", "--quick", "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    m = json.loads((tmp_path / "results.json").read_text())["metrics"]
+    # Fig. 5.12: the learned navigator, on the Kalman filter's pose, reaches the goal unharmed.
+    assert m["learned_success"] == 1.0 and m["learned_collisions"] == 0
+    assert m["oracle_success"] == 1.0
+    assert 0 < m["learned_pose_error"] < 1.0

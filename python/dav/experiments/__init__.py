@@ -3,10 +3,11 @@
 Each module holds one experiment as ``run(ctx) -> Report`` (see :mod:`.runner`).
 """
 
-from dav.experiments import attention, ihdr_cross, navigate, planner_costs
+from dav.experiments import attention, corner, ihdr_cross, navigate, planner_costs
 
 EXPERIMENTS = {
     "attention": attention.run,
+    "corner": corner.run,
     "ihdr-cross": ihdr_cross.run,
     "navigate": navigate.run,
     "planner-costs": planner_costs.run,

@@ -14,9 +14,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from dav.nav.localize import PoseFilter
 from dav.nav.navigator import Brain, relative
 from dav.nav.planner import GridPlanner, HeadingSmoother
 from dav.teach.oracle import Oracle
+from dav.world.beacons import observe_beacons
 from dav.world.sim import Simulator
 
 
@@ -29,6 +31,7 @@ class RunResult:
     min_clearance: float
     imposed: int  # actions the teacher imposed (samples learned)
     trajectory: np.ndarray = field(repr=False)
+    pose_error: float = 0.0  # the localizer's largest position error (m), if there was one
 
     def summary(self) -> dict:
         return {
@@ -38,6 +41,7 @@ class RunResult:
             "path_length": self.path_length,
             "min_clearance": self.min_clearance,
             "imposed": self.imposed,
+            "pose_error": self.pose_error,
         }
 
 
@@ -51,12 +55,16 @@ def drive(
     planner: GridPlanner | None = None,
     teacher: Oracle | None = None,
     scope: float = 15.0,
+    localizer: PoseFilter | None = None,
     goal_radius: float = 0.5,
     stop_on_collision: bool = True,
     dt: float = 0.1,
     on_cycle: Callable[[dict], None] | None = None,
 ) -> RunResult:
     """Runs one episode from the simulator's current state.
+
+    With a ``localizer`` the planner works from its pose estimate (odometry fused with the
+    beacons the laser sees) instead of the true pose; its largest position error is reported.
 
     ``controller`` (an object with ``action(ranges, bearings, max_range, heading, velocity)``,
     such as the oracle or the dynamic window baseline) drives instead of a brain.
@@ -82,11 +90,16 @@ def drive(
     touching = False
     steps = int(round(seconds / dt))
     success = False
+    worst = 0.0
     for _ in range(steps):
-        pose = result.pose
-        if goal is not None and math.hypot(goal[0] - pose[0], goal[1] - pose[1]) <= goal_radius:
+        true_pose = result.pose
+        if (
+            goal is not None
+            and math.hypot(goal[0] - true_pose[0], goal[1] - true_pose[1]) <= goal_radius
+        ):
             success = True
             break
+        pose = true_pose if localizer is None else localizer.x
         heading = 0.0
         if planner is not None:
             if result.new_scan:
@@ -118,6 +131,11 @@ def drive(
         if action is None:
             action = np.zeros(2)
         result = sim.step(action, dt)
+        if localizer is not None:
+            localizer.predict(result.velocity, dt)
+            if result.new_scan:
+                localizer.update(observe_beacons(sim))
+            worst = max(worst, localizer.error(result.pose))
         length += float(np.hypot(*(result.pose[:2] - poses[-1][:2])))
         poses.append(result.pose.copy())
         least = min(least, sim.clearance())
@@ -132,4 +150,4 @@ def drive(
         touching = result.collision
     if goal is None:
         success = collisions == 0
-    return RunResult(success, collisions, sim.time, length, least, imposed, np.array(poses))
+    return RunResult(success, collisions, sim.time, length, least, imposed, np.array(poses), worst)
