@@ -105,3 +105,14 @@ def test_experiment_corner_quick(tmp_path):
     assert m["learned_success"] == 1.0 and m["learned_collisions"] == 0
     assert m["oracle_success"] == 1.0
     assert 0 < m["learned_pose_error"] < 1.0
+
+
+def test_experiment_crowd_quick(tmp_path):
+    result = runner.invoke(app, ["experiment", "crowd", "--quick", "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    m = json.loads((tmp_path / "results.json").read_text())["metrics"]
+    assert m["minutes"] == 3.0
+    for name in ("learned", "dwa", "oracle"):
+        # A pass runs the corridor's length (27 m between the ends, within 1 m of each).
+        assert m[f"{name}_path_length"] >= 25.0 * m[f"{name}_passes"]
+        assert m[f"{name}_collisions"] >= 0 and m[f"{name}_min_clearance"] >= 0

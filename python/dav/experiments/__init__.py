@@ -3,11 +3,12 @@
 Each module holds one experiment as ``run(ctx) -> Report`` (see :mod:`.runner`).
 """
 
-from dav.experiments import attention, corner, ihdr_cross, navigate, planner_costs
+from dav.experiments import attention, corner, crowd, ihdr_cross, navigate, planner_costs
 
 EXPERIMENTS = {
     "attention": attention.run,
     "corner": corner.run,
+    "crowd": crowd.run,
     "ihdr-cross": ihdr_cross.run,
     "navigate": navigate.run,
     "planner-costs": planner_costs.run,
