@@ -116,3 +116,20 @@ def test_experiment_crowd_quick(tmp_path):
         # A pass runs the corridor's length (27 m between the ends, within 1 m of each).
         assert m[f"{name}_path_length"] >= 25.0 * m[f"{name}_passes"]
         assert m[f"{name}_collisions"] >= 0 and m[f"{name}_min_clearance"] >= 0
+
+
+def test_experiment_barn_quick(tmp_path):
+    from dav.experiments.barn import BARN
+
+    if not BARN.exists():
+        import pytest
+
+        pytest.skip("shared/benchmarks/barn is not beside the repository")
+    result = runner.invoke(app, ["experiment", "barn", "--quick", "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    m = json.loads((tmp_path / "results.json").read_text())["metrics"]
+    assert m["worlds"] == 5 and m["runs_per_world"] == 1
+    for driver in ("learned", "dwa"):
+        rates = m[f"{driver}_success"] + m[f"{driver}_collision"] + m[f"{driver}_timeout"]
+        assert rates == 1.0  # every run ends one way
+        assert 0.0 <= m[f"{driver}_score"] <= 0.5 * m[f"{driver}_success"] + 1e-12

@@ -3,10 +3,19 @@
 Each module holds one experiment as ``run(ctx) -> Report`` (see :mod:`.runner`).
 """
 
-from dav.experiments import attention, corner, crowd, ihdr_cross, navigate, planner_costs
+from dav.experiments import (
+    attention,
+    barn,
+    corner,
+    crowd,
+    ihdr_cross,
+    navigate,
+    planner_costs,
+)
 
 EXPERIMENTS = {
     "attention": attention.run,
+    "barn": barn.run,
     "corner": corner.run,
     "crowd": crowd.run,
     "ihdr-cross": ihdr_cross.run,

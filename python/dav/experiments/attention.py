@@ -40,7 +40,12 @@ def new_brain(attention: float | None) -> Brain:
 
 
 def teach(
-    brains: list[Brain], ctx: Context, samples: int, give_heading: bool = False
+    brains: list[Brain],
+    ctx: Context,
+    samples: int,
+    give_heading: bool = False,
+    body: dict | None = None,
+    teacher: Oracle = TEACHER,
 ) -> dict[str, list]:
     """Teaches on every scene in turn until ``samples`` actions have been imposed.
 
@@ -50,6 +55,7 @@ def teach(
     the thesis's trainers corrected the robot). The teacher steers towards the scene's goal
     along the planner's heading; the brains are told that heading only with ``give_heading``
     (Example 1 learns obstacle avoidance alone, without goal headings: Example 3 adds them).
+    ``body`` passes another footprint and limits to the simulator (with a matching teacher).
     Returns the labelled samples (raw scans, velocities, headings as the brains saw them,
     actions) for the cross-validation.
     """
@@ -62,7 +68,7 @@ def teach(
         scene = scenes[episode % len(scenes)]
         goal = world.goals[scene["goal"]]
         planner.plan(goal)
-        sim = Simulator(world, seed=ctx.seed * 1000 + episode)
+        sim = Simulator(world, seed=ctx.seed * 1000 + episode, **(body or {}))
         result = sim.reset(scene["start"])
         smoother = HeadingSmoother(10)
         for _ in range(300):  # at most 30 s a visit
@@ -74,7 +80,7 @@ def teach(
             velocity = (result.velocity[0], result.velocity[2])
             x, _, _ = brains[0].features(result.scan, velocity, heading)
             action = brains[0].act(x)
-            lesson = TEACHER.intervene(
+            lesson = teacher.intervene(
                 action, result.scan, sim.laser.bearings, sim.laser.max_range, intent, velocity
             )
             if lesson is not None:

@@ -1,0 +1,134 @@
+"""Experiment ``barn``: the 300 worlds of the BARN benchmark (``../shared/benchmarks/barn``).
+
+The rules of the benchmark's README: a Jackal-sized robot (0.51 m x 0.43 m, 2 m/s) starts at
+``start`` with the goal 10 m ahead; success within 1 m of it; failure on any collision or after
+100 s (counted here from the start, slightly stricter than from the first 0.1 m of motion);
+score = success * OT / clip(AT, 2 OT, 8 OT) with OT = path_length_m / 2. The test subset is the
+50 worlds 0, 6, ..., 294 with 10 runs each (``--quick``: 5 worlds, 1 run). The learned
+navigator is taught only on ``scenarios-16`` (with the Jackal's body and goal headings) and
+follows the grid planner; the dynamic window baseline follows the same planner.
+"""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from dav.experiments.attention import THRESHOLD, new_brain, teach
+from dav.experiments.runner import Context, Report
+from dav.nav.drive import drive
+from dav.nav.dwa import DynamicWindow
+from dav.nav.navigator import Brain
+from dav.nav.planner import CostWeights, GridPlanner
+from dav.teach.oracle import Oracle
+from dav.world import load_world
+from dav.world.grid import rasterise
+from dav.world.sim import Footprint, Limits, Simulator
+
+BARN = Path(__file__).resolve().parents[4] / "shared" / "benchmarks" / "barn" / "worlds"
+JACKAL = {
+    "footprint": Footprint(0.51, 0.43),
+    "limits": Limits(v_max=2.0, omega_max=math.pi, accel=2.0, alpha=2 * math.pi),
+}
+ARCS = {"half_length": 0.255, "half_width": 0.215, "accel": 2.0, "alpha": 2 * math.pi}
+PUBLISHED_DWA = {
+    "success": 0.88,
+    "collision": 0.048,
+    "timeout": 0.072,
+    "score": 0.1693,
+    "time": 33.47,
+}
+
+
+def barn_dir() -> Path:
+    if not BARN.exists():
+        raise FileNotFoundError(f"the BARN worlds are not at {BARN} (shared/ beside the repo)")
+    return BARN
+
+
+def one_run(args) -> dict:
+    index, run, driver, brain_path, seed = args
+    world = load_world(barn_dir() / f"barn-{index:03d}.yaml")
+    sim = Simulator(world, seed=seed, **JACKAL)
+    planner = GridPlanner(rasterise(world, 0.1, unknown=True), CostWeights(beta=1.0, delta=0.05))
+    goal = world.goals["G1"]
+    if driver == "dwa":
+        kw = {
+            "brain": None,
+            "controller": DynamicWindow(
+                v_max=2.0, omega_max=math.pi, margin=0.05, horizon=1.0, **ARCS
+            ),
+        }
+    else:
+        kw = {"brain": Brain.load(brain_path), "controller": None}
+    r = drive(
+        sim,
+        kw["brain"],
+        controller=kw["controller"],
+        seconds=100.0,
+        goal=goal,
+        goal_radius=1.0,
+        planner=planner,
+        scope=5.0,
+    )
+    ot = world.benchmarks["barn"]["path_length_m"] / 2.0
+    score = float(r.success) * ot / float(np.clip(r.time, 2 * ot, 8 * ot))
+    return {
+        "world": index,
+        "run": run,
+        "success": r.success,
+        "collision": r.collisions > 0,
+        "timeout": not r.success and r.collisions == 0,
+        "time": r.time,
+        "score": score,
+    }
+
+
+def run(ctx: Context) -> Report:
+    worlds = list(range(0, 300, 6))[: 5 if ctx.quick else 50]
+    runs = 1 if ctx.quick else 10
+    teacher = Oracle(v_max=2.0, omega_max=math.pi, margin=0.1, **ARCS)
+    with ctx.progress() as bar:
+        task = bar.add_task("teaching a Jackal-sized brain on scenarios-16", total=1)
+        brain = new_brain(THRESHOLD)
+        teach(
+            [brain],
+            ctx,
+            600 if ctx.quick else 2000,
+            give_heading=True,
+            body=JACKAL,
+            teacher=teacher,
+        )
+        brain_path = ctx.out / "brain-barn.dav"
+        brain.save(brain_path)
+        bar.advance(task)
+        metrics = {}
+        for driver in ("learned", "dwa"):
+            jobs = [
+                (w, k, driver, brain_path, ctx.seed * 100_000 + w * 10 + k)
+                for w in worlds
+                for k in range(runs)
+            ]
+            task = bar.add_task(f"BARN, {driver}", total=len(jobs))
+            results = []
+            with ProcessPoolExecutor(max_workers=ctx.workers) as pool:
+                for res in pool.map(one_run, jobs):
+                    results.append(res)
+                    bar.advance(task)
+            per_world = {}
+            for res in results:
+                per_world.setdefault(res["world"], []).append(res)
+            for key in ("success", "collision", "timeout", "score"):
+                metrics[f"{driver}_{key}"] = float(
+                    np.mean([np.mean([r[key] for r in rs]) for rs in per_world.values()])
+                )
+            times = [r["time"] for r in results if r["success"]]
+            metrics[f"{driver}_time"] = float(np.mean(times)) if times else float("nan")
+    metrics["worlds"], metrics["runs_per_world"] = len(worlds), runs
+    notes = {
+        f"dwa_{k}": f"published DWA (move_base, Gazebo): {v}" for k, v in PUBLISHED_DWA.items()
+    }
+    return Report(metrics=metrics, thesis={}, notes=notes)
