@@ -19,6 +19,7 @@ import numpy as np
 from dav.experiments.runner import Context, Report
 from dav.learn import IHDRRegressor
 from dav.nav.drive import drive
+from dav.nav.dwa import DynamicWindow
 from dav.nav.navigator import Brain, relative
 from dav.nav.planner import CostWeights, GridPlanner, HeadingSmoother
 from dav.plotting import figure, save
@@ -95,6 +96,22 @@ def teach(
                 break
         episode += 1
     return {k: np.array(v) for k, v in log.items()}
+
+
+def brain_with_headings(ctx: Context, bar, **teach_options) -> Brain:
+    """A brain taught on scenarios-16 with goal headings in its context (thesis Example 3),
+    as the goal-directed experiments use it: 2,000 samples, 600 with ``--quick``."""
+    task = bar.add_task("teaching a brain on scenarios-16 with goal headings", total=1)
+    brain = new_brain(THRESHOLD)
+    teach([brain], ctx, 600 if ctx.quick else 2000, give_heading=True, **teach_options)
+    bar.advance(task)
+    return brain
+
+
+def drivers(**body) -> dict:
+    """The drivers the goal-directed experiments compare: the learned navigator (None: the
+    brain drives), the dynamic window baseline and the scripted teacher itself."""
+    return {"learned": None, "dwa": DynamicWindow(**body), "oracle": Oracle(**body)}
 
 
 def leave_one_out(log: dict, attention: float | None, bins: int = 10) -> np.ndarray:

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dav.experiments.attention import THRESHOLD, new_brain, teach
+from dav.experiments.attention import brain_with_headings
 from dav.experiments.runner import Context, Report
 from dav.nav.drive import drive
 from dav.nav.dwa import DynamicWindow
@@ -92,19 +92,9 @@ def run(ctx: Context) -> Report:
     runs = 1 if ctx.quick else 10
     teacher = Oracle(v_max=2.0, omega_max=math.pi, margin=0.1, **ARCS)
     with ctx.progress() as bar:
-        task = bar.add_task("teaching a Jackal-sized brain on scenarios-16", total=1)
-        brain = new_brain(THRESHOLD)
-        teach(
-            [brain],
-            ctx,
-            600 if ctx.quick else 2000,
-            give_heading=True,
-            body=JACKAL,
-            teacher=teacher,
-        )
+        brain = brain_with_headings(ctx, bar, body=JACKAL, teacher=teacher)
         brain_path = ctx.out / "brain-barn.dav"
         brain.save(brain_path)
-        bar.advance(task)
         metrics = {}
         for driver in ("learned", "dwa"):
             jobs = [

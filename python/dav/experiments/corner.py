@@ -8,14 +8,13 @@ beacons the laser sees. Drivers as in ``navigate``: the learned navigator (taugh
 
 from __future__ import annotations
 
-from dav.experiments.attention import THRESHOLD, new_brain, teach
+from dav.experiments.attention import brain_with_headings
+from dav.experiments.attention import drivers as goal_drivers
 from dav.experiments.runner import Context, Report
 from dav.nav.drive import drive
-from dav.nav.dwa import DynamicWindow
 from dav.nav.localize import PoseFilter
 from dav.nav.planner import CostWeights, GridPlanner
 from dav.plotting import figure, save
-from dav.teach.oracle import Oracle
 from dav.world import load_world
 from dav.world.draw import draw_trajectory, draw_world
 from dav.world.grid import rasterise
@@ -27,11 +26,8 @@ def run(ctx: Context) -> Report:
     goal = world.goals["G"]
     seconds = 150.0 if ctx.quick else 300.0
     with ctx.progress() as bar:
-        task = bar.add_task("teaching a brain on scenarios-16 with goal headings", total=1)
-        brain = new_brain(THRESHOLD)
-        teach([brain], ctx, 600 if ctx.quick else 2000, give_heading=True)
-        bar.advance(task)
-        drivers = {"learned": None, "dwa": DynamicWindow(), "oracle": Oracle()}
+        brain = brain_with_headings(ctx, bar)
+        drivers = goal_drivers()
         task = bar.add_task("driving round the corner", total=len(drivers))
         metrics, trails = {}, {}
         for name, controller in drivers.items():

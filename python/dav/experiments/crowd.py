@@ -11,12 +11,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from dav.experiments.attention import THRESHOLD, new_brain, teach
+from dav.experiments.attention import brain_with_headings
+from dav.experiments.attention import drivers as goal_drivers
 from dav.experiments.runner import Context, Report
 from dav.nav.drive import drive
-from dav.nav.dwa import DynamicWindow
 from dav.plotting import figure, save
-from dav.teach.oracle import Oracle
 from dav.world import load_world
 from dav.world.draw import draw_trajectory, draw_world
 from dav.world.sim import Simulator
@@ -59,11 +58,8 @@ def run(ctx: Context) -> Report:
     ends = [np.array([1.5, 1.5]), np.array(world.goals["end"])]
     seconds = 180.0 if ctx.quick else 1800.0
     with ctx.progress() as bar:
-        task = bar.add_task("teaching a brain on scenarios-16 with goal headings", total=1)
-        brain = new_brain(THRESHOLD)
-        teach([brain], ctx, 600 if ctx.quick else 2000, give_heading=True)
-        bar.advance(task)
-        drivers = {"learned": None, "dwa": DynamicWindow(), "oracle": Oracle()}
+        brain = brain_with_headings(ctx, bar)
+        drivers = goal_drivers()
         task = bar.add_task(
             f"{seconds / 60:.0f} simulated minutes in the crowd", total=len(drivers)
         )

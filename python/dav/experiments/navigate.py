@@ -8,13 +8,12 @@ thesis Example 3), the dynamic window baseline and the scripted teacher itself.
 
 from __future__ import annotations
 
-from dav.experiments.attention import THRESHOLD, new_brain, teach
+from dav.experiments.attention import brain_with_headings
+from dav.experiments.attention import drivers as goal_drivers
 from dav.experiments.runner import Context, Report
 from dav.nav.drive import drive
-from dav.nav.dwa import DynamicWindow
 from dav.nav.planner import CostWeights, GridPlanner
 from dav.plotting import figure, save
-from dav.teach.oracle import Oracle
 from dav.world import load_world
 from dav.world.draw import draw_trajectory, draw_world
 from dav.world.grid import rasterise
@@ -27,12 +26,9 @@ def run(ctx: Context) -> Report:
     world = load_world("unknown-obstacles")
     seconds = 150.0 if ctx.quick else 300.0
     with ctx.progress() as bar:
-        task = bar.add_task("teaching a brain on scenarios-16 with goal headings", total=1)
-        brain = new_brain(THRESHOLD)
-        teach([brain], ctx, 600 if ctx.quick else 2000, give_heading=True)
+        brain = brain_with_headings(ctx, bar)
         brain.save(ctx.out / "brain-navigate.dav")
-        bar.advance(task)
-        drivers = {"learned": None, "dwa": DynamicWindow(), "oracle": Oracle()}
+        drivers = goal_drivers()
         goals = list(world.goals)
         task = bar.add_task("driving to G1-G4", total=len(drivers) * len(goals))
         metrics, trails = {}, {}
