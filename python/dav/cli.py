@@ -26,6 +26,9 @@ def experiment(
     out: Annotated[Path | None, typer.Option(help="Output folder (default results/NAME).")] = None,
     seed: Annotated[int, typer.Option(help="Seed of every random stream.")] = 0,
     workers: Annotated[int, typer.Option(help="Worker processes for independent runs.")] = 2,
+    ray: Annotated[
+        str | None, typer.Option(help="Run the trials on Ray: auto, local or host:port.")
+    ] = None,
 ) -> None:
     """Re-runs an experiment of the dissertation; writes OUT/results.json and PNG plots."""
     from dav.experiments import EXPERIMENTS
@@ -47,6 +50,7 @@ def experiment(
         seed=seed,
         out=out if out is not None else Path("results") / name,
         workers=workers,
+        ray=ray,
     )
 
 

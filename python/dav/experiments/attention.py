@@ -12,10 +12,10 @@ seen in training), a run succeeding after 3 minutes without a collision (Table 5
 from __future__ import annotations
 
 import math
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
+from dav.experiments.parallel import map_runs
 from dav.experiments.runner import Context, Report
 from dav.learn import IHDRRegressor
 from dav.nav.drive import drive
@@ -188,11 +188,10 @@ def run(ctx: Context) -> Report:
         for name in brains:
             task = bar.add_task(f"{runs} runs of {seconds:.0f} s, {name}", total=runs)
             jobs = [(paths[name], s, ctx.seed * 1000 + i, seconds) for i, s in enumerate(starts)]
-            with ProcessPoolExecutor(max_workers=ctx.workers) as pool:
-                outcomes = []
-                for outcome in pool.map(one_run, jobs):
-                    outcomes.append(outcome)
-                    bar.advance(task)
+            outcomes = []
+            for outcome in map_runs(one_run, jobs, workers=ctx.workers, ray_address=ctx.ray):
+                outcomes.append(outcome)
+                bar.advance(task)
             success[name] = float(np.mean([ok for ok, _, _ in outcomes]))
     actions = log["action"]
     constant = np.mean(np.abs(actions - actions.mean(axis=0)), axis=0)

@@ -12,12 +12,12 @@ follows the grid planner; the dynamic window baseline follows the same planner.
 from __future__ import annotations
 
 import math
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
 from dav.experiments.attention import brain_with_headings
+from dav.experiments.parallel import map_runs
 from dav.experiments.runner import Context, Report
 from dav.nav.drive import drive
 from dav.nav.dwa import DynamicWindow
@@ -104,10 +104,9 @@ def run(ctx: Context) -> Report:
             ]
             task = bar.add_task(f"BARN, {driver}", total=len(jobs))
             results = []
-            with ProcessPoolExecutor(max_workers=ctx.workers) as pool:
-                for res in pool.map(one_run, jobs):
-                    results.append(res)
-                    bar.advance(task)
+            for res in map_runs(one_run, jobs, workers=ctx.workers, ray_address=ctx.ray):
+                results.append(res)
+                bar.advance(task)
             per_world = {}
             for res in results:
                 per_world.setdefault(res["world"], []).append(res)

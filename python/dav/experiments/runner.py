@@ -27,6 +27,7 @@ class Context:
     seed: int
     out: Path
     workers: int = 2
+    ray: str | None = None  # a Ray address ("auto", "local", host:port) for the trials
     console: Console = field(default_factory=Console)
 
     def rng(self, stream: int = 0) -> np.random.Generator:
@@ -103,12 +104,19 @@ def execute(
     seed: int,
     out: Path,
     workers: int = 2,
+    ray: str | None = None,
     console: Console | None = None,
 ) -> Path:
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
     ctx = Context(
-        name=name, quick=quick, seed=seed, out=out, workers=workers, console=console or Console()
+        name=name,
+        quick=quick,
+        seed=seed,
+        out=out,
+        workers=workers,
+        ray=ray,
+        console=console or Console(),
     )
     out.mkdir(parents=True, exist_ok=True)
     report = run(ctx)
