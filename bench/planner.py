@@ -15,18 +15,15 @@ import os
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
 
-import json  # noqa: E402
 import math  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
-from rich.console import Console  # noqa: E402
-from rich.table import Table  # noqa: E402
+from _report import report  # noqa: E402
 from scipy.sparse import csr_matrix  # noqa: E402
 from scipy.sparse.csgraph import dijkstra  # noqa: E402
 
-from dav import _core  # noqa: E402
 from dav.nav.planner import CostWeights, GridPlanner  # noqa: E402
 from dav.world import load_world  # noqa: E402
 from dav.world.grid import rasterise  # noqa: E402
@@ -70,7 +67,6 @@ def csgraph_of(cost: np.ndarray, blocked: np.ndarray, beta: float) -> csr_matrix
 
 
 def main() -> None:
-    console = Console()
     world = load_world("unknown-obstacles")
     grid = rasterise(world, 0.1, unknown=True)
     goal = world.goals["G1"]
@@ -82,7 +78,7 @@ def main() -> None:
     rows["ours_with_turning_ms"] = timed(lambda: curved.plan(goal), repeat=3)
 
     # The same costs through scipy: cost-to-go = distances to the goal on the reversed graph.
-    cost, blocked = plain._costs()
+    cost, blocked = plain.cell_costs()
     beta = plain.weights.beta * grid.resolution
     graph = csgraph_of(cost, blocked, beta)
     gr, gc = plain.cell(goal)
@@ -119,17 +115,12 @@ def main() -> None:
     inside = np.ascontiguousarray(local.envelope(pose, scan, sim.laser.bearings, 15.0))
     rows["ours_local_replan_core_only_ms"] = timed(lambda: local.core.replan(inside))
 
-    table = Table(title="grid planning, unknown-obstacles at 10 cm, one core")
-    table.add_column("measure")
-    table.add_column("value")
-    for k, v in rows.items():
-        table.add_row(k, f"{v:.4g}" if isinstance(v, float) else str(v))
-    console.print(table)
-    out = Path("results/bench/planner.json")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(rows, indent=1) + "\n")
+    report(
+        rows,
+        "grid planning, unknown-obstacles at 10 cm, one core",
+        Path("results/bench/planner.json"),
+    )
 
 
 if __name__ == "__main__":
-    _ = _core  # the Rust core does the searching
     main()

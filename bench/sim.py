@@ -17,7 +17,6 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
 
 import argparse  # noqa: E402
-import json  # noqa: E402
 import math  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
@@ -26,8 +25,7 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 import shapely  # noqa: E402
-from rich.console import Console  # noqa: E402
-from rich.table import Table  # noqa: E402
+from _report import report  # noqa: E402
 
 from dav import _core  # noqa: E402
 from dav.world import Person, load_world  # noqa: E402
@@ -166,7 +164,6 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--out", type=Path, default=Path("results/bench/sim.json"))
     args = ap.parse_args()
-    console = Console()
     world = crowded_world()
     rows = {
         "ours_steps_per_s": bench_ours(world, args.steps),
@@ -204,14 +201,7 @@ def main() -> None:
     rows["scan_us_shapely"] = per_call(
         lambda: scan_shapely(tree, lines, circles, pose, laser.bearings, 50.0), 20
     )
-    table = Table(title="simulator and laser, one core")
-    table.add_column("measure")
-    table.add_column("value")
-    for k, v in rows.items():
-        table.add_row(k, f"{v:,.1f}" if isinstance(v, float) else str(v))
-    console.print(table)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(rows, indent=1) + "\n")
+    report(rows, "simulator and laser, one core", args.out, number="{:,.1f}")
 
 
 if __name__ == "__main__":

@@ -256,6 +256,12 @@ class IHDRRegressor(PicklesCore, RegressorMixin, BaseEstimator):
 
     # -- persistence --------------------------------------------------------------------------
 
+    def to_record(self) -> tuple[dict, bytes]:
+        """(metadata, payload): the model as :mod:`dav.persist` stores it, for embedding in
+        other files (a navigator's brain)."""
+        check_is_fitted(self)
+        return self._meta(), self._core.to_bytes()
+
     def _meta(self) -> dict:
         params = self.get_params()
         amn = params.pop("amnesic")
@@ -269,7 +275,8 @@ class IHDRRegressor(PicklesCore, RegressorMixin, BaseEstimator):
         }
 
     @classmethod
-    def _from_meta(cls, meta: dict, payload: bytes) -> IHDRRegressor:
+    def from_record(cls, meta: dict, payload: bytes) -> IHDRRegressor:
+        """The inverse of :meth:`to_record`."""
         amn = meta["amnesic"]
         model = cls(**meta["params"], amnesic=None if amn is None else Amnesic(*amn))
         model._core = _core.IhdrCore.from_bytes(payload)
@@ -281,10 +288,10 @@ class IHDRRegressor(PicklesCore, RegressorMixin, BaseEstimator):
     def save(self, path: str | os.PathLike[str]) -> None:
         """Writes the model atomically to ``path`` (format: :mod:`dav.persist`)."""
         check_is_fitted(self)
-        persist.save(path, _KIND, self._meta(), self._core.to_bytes())
+        persist.save(path, _KIND, *self.to_record())
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> IHDRRegressor:
         """Reads a model written by :meth:`save`; a damaged or foreign file raises ValueError."""
         meta, payload = persist.load(path, _KIND)
-        return cls._from_meta(meta, payload)
+        return cls.from_record(meta, payload)

@@ -84,7 +84,7 @@ def drive(
         if goal is None:
             raise ValueError("a planner needs a goal")
         planner.plan(goal)
-    result = sim._result(np.zeros(8), sim.velocity, False, True)
+    result = sim.last
     poses = [sim.pose.copy()]
     collisions, imposed, length, least = 0, 0, 0.0, math.inf
     touching = False

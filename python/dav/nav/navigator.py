@@ -61,7 +61,7 @@ class Brain:
         """Writes the brain atomically (format: :mod:`dav.persist`)."""
         if self.samples == 0:
             raise ValueError("an untrained brain has nothing to save")
-        tree_meta = self.tree._meta()
+        tree_meta, payload = self.tree.to_record()
         parts = {
             k: {"mean": p.mean.tolist(), "trace": p.trace, "n": p.n}
             for k, p in self.context.parts.items()
@@ -73,12 +73,12 @@ class Brain:
             "attention": self.attention,
             "samples": self.samples,
         }
-        persist.save(path, _KIND, meta, self.tree._core.to_bytes())
+        persist.save(path, _KIND, meta, payload)
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> Brain:
         meta, payload = persist.load(path, _KIND)
-        tree = IHDRRegressor._from_meta(meta["tree"], payload)
+        tree = IHDRRegressor.from_record(meta["tree"], payload)
         n_ranges = len(meta["context"]["r"]["mean"])
         context = Context(n_ranges)
         for k, p in meta["context"].items():

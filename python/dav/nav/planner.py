@@ -63,11 +63,11 @@ class GridPlanner:
         self.grid = OccupancyGrid(grid.occupied.copy(), grid.resolution, grid.origin)
         self.weights = weights or CostWeights()
         self.core = _core.GridPlannerCore(
-            *self._costs(), self.weights.beta * grid.resolution, self.weights.gamma
+            *self.cell_costs(), self.weights.beta * grid.resolution, self.weights.gamma
         )
         self.goal: tuple[int, int] | None = None
 
-    def _costs(self) -> tuple[np.ndarray, np.ndarray]:
+    def cell_costs(self) -> tuple[np.ndarray, np.ndarray]:
         w, occ = self.weights, self.grid.occupied
         cost = w.alpha * occ.astype(np.float64)
         if w.delta > 0:
@@ -130,7 +130,7 @@ class GridPlanner:
         count = int(np.count_nonzero(new))
         if count:
             self.grid.occupied[rows[new], cols[new]] = True
-            self.core.update(*self._costs())
+            self.core.update(*self.cell_costs())
         return count
 
     def envelope(self, pose, ranges: np.ndarray, bearings: np.ndarray, scope: float) -> np.ndarray:

@@ -277,7 +277,8 @@ class Simulator:
         return self._result(q_dot, estimate, collision, new_scan)
 
     def _result(self, q_dot, estimate, collision: bool, new_scan: bool) -> StepResult:
-        return StepResult(
+        """The step's result, also kept as ``self.last`` for whoever drives next."""
+        self.last = StepResult(
             self.scan.copy(),
             q_dot,
             self.phi.copy(),
@@ -288,6 +289,7 @@ class Simulator:
             self.time,
             new_scan,
         )
+        return self.last
 
     def clearance(self, radius: float = 5.0) -> float:
         """Distance from the footprint to the nearest wall, obstacle or person (approximate:
