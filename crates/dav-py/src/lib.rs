@@ -167,7 +167,7 @@ struct IhdrCore {
 impl IhdrCore {
     #[new]
     #[pyo3(signature = (dim_x, dim_y, q, n_f, w_x, n_s, rho2, new_cluster_distance, vq_radius,
-                        denoise, leaf_model, n_q, lwr_neighbours, h_t, ridge, n1, n2, b, d))]
+                        replace_outputs, denoise, leaf_model, n_q, lwr_neighbours, h_t, ridge, n1, n2, b, d))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         dim_x: usize,
@@ -179,6 +179,7 @@ impl IhdrCore {
         rho2: Option<f64>,
         new_cluster_distance: f64,
         vq_radius: f64,
+        replace_outputs: bool,
         denoise: f64,
         leaf_model: &str,
         n_q: usize,
@@ -207,6 +208,7 @@ impl IhdrCore {
             rho2,
             new_cluster_distance,
             vq_radius,
+            replace_outputs,
             denoise,
             leaf_model,
             n_q,
@@ -293,7 +295,7 @@ impl IhdrCore {
         Ok(out.to_pyarray(py))
     }
 
-    /// The k nearest prototypes of x's leaf: a list of (x, y, distance, count).
+    /// The k nearest prototypes of x's leaf: a list of (x, y, distance, count, id).
     #[allow(clippy::type_complexity)]
     fn retrieve<'py>(
         &self,
@@ -306,12 +308,21 @@ impl IhdrCore {
             Bound<'py, PyArray1<f64>>,
             f64,
             u64,
+            u64,
         )>,
     > {
         let primed = self.tree.retrieve(slice1(&x, "x")?, k).map_err(err)?;
         Ok(primed
             .into_iter()
-            .map(|p| (p.x.to_pyarray(py), p.y.to_pyarray(py), p.distance, p.count))
+            .map(|p| {
+                (
+                    p.x.to_pyarray(py),
+                    p.y.to_pyarray(py),
+                    p.distance,
+                    p.count,
+                    p.id,
+                )
+            })
             .collect())
     }
 

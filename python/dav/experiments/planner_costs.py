@@ -69,7 +69,7 @@ def run(ctx: Context) -> Report:
     replans = []
 
     def watch(cycle):
-        r = cycle["result"]
+        r = cycle.result
         if r.new_scan and planner.obstructed(r.pose, 15.0):
             replans.append(r.pose.copy())
 

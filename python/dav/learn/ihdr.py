@@ -25,6 +25,7 @@ class PrimedContext:
     y: np.ndarray
     distance: float
     count: int
+    id: int  # stable identity of the prototype (the value system's key)
 
 
 class IHDRRegressor(PicklesCore, RegressorMixin, BaseEstimator):
@@ -57,6 +58,9 @@ class IHDRRegressor(PicklesCore, RegressorMixin, BaseEstimator):
         clusters founds a new cluster.
     vq_radius : float
         Merge radius of incremental vector quantisation, in units of the input spread sigma_x.
+    replace_outputs : bool
+        A merged sample's output replaces the prototype's instead of being averaged into it
+        (thesis 4.3.1: an imposed action overrides the one stored for a similar context).
     denoise : float
         Shrinkage of noisy coordinates of the cluster-centre differences before step 6; 0
         follows appendix A literally.
@@ -101,6 +105,7 @@ class IHDRRegressor(PicklesCore, RegressorMixin, BaseEstimator):
         rho2: float | None = None,
         new_cluster_distance: float = 0.0,
         vq_radius: float = 0.01,
+        replace_outputs: bool = False,
         denoise: float = 3.0,
         leaf_model: str = "lwr",
         n_q: int = 8,
@@ -116,6 +121,7 @@ class IHDRRegressor(PicklesCore, RegressorMixin, BaseEstimator):
         self.rho2 = rho2
         self.new_cluster_distance = new_cluster_distance
         self.vq_radius = vq_radius
+        self.replace_outputs = replace_outputs
         self.denoise = denoise
         self.leaf_model = leaf_model
         self.n_q = n_q
@@ -155,6 +161,7 @@ class IHDRRegressor(PicklesCore, RegressorMixin, BaseEstimator):
             None if self.rho2 is None else float(self.rho2),
             float(self.new_cluster_distance),
             float(self.vq_radius),
+            bool(self.replace_outputs),
             float(self.denoise),
             str(self.leaf_model),
             int(self.n_q),
@@ -247,7 +254,7 @@ class IHDRRegressor(PicklesCore, RegressorMixin, BaseEstimator):
         if int(k) < 1:
             raise ValueError(f"k must be at least 1, got {k}")
         found = self._core.retrieve(as_vector(x, self.n_features_in_, "x"), int(k))
-        return [PrimedContext(px, py, d, c) for px, py, d, c in found]
+        return [PrimedContext(*p) for p in found]
 
     def tree_stats(self) -> dict[str, int]:
         """depth, nodes, leaves, prototypes, samples and bytes of memory of the tree."""

@@ -1,9 +1,10 @@
 """The on-line loop: drive a simulated robot with a brain, a teacher and a planner.
 
 At a fixed 10 Hz mental cycle in simulated time (thesis 5.4.1): read the scan and the
-odometry velocity, take the planned heading (or straight ahead when wandering), build the
-context, let the teacher impose an action when the robot's is wrong (training the brain), and
-execute the imposed or the retrieved action.
+odometry velocity, take the planned heading (or a route's, or straight ahead when wandering),
+build the context, let the teacher impose an action when the robot's is wrong (training the
+brain), and execute the imposed or the retrieved action. :class:`Episode` is one such loop
+advanced a cycle at a time (the teaching UI drives it); :func:`drive` runs one to the end.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import numpy as np
 from dav.nav.localize import PoseFilter
 from dav.nav.navigator import Brain, relative
 from dav.nav.planner import GridPlanner, HeadingSmoother
+from dav.nav.route import Route
 from dav.teach.oracle import Oracle
 from dav.world.beacons import observe_beacons
 from dav.world.sim import Simulator
@@ -45,23 +47,22 @@ class RunResult:
         }
 
 
-def drive(
-    sim: Simulator,
-    brain: Brain | None,
-    *,
-    controller=None,
-    seconds: float,
-    goal=None,
-    planner: GridPlanner | None = None,
-    teacher: Oracle | None = None,
-    scope: float = 15.0,
-    localizer: PoseFilter | None = None,
-    goal_radius: float = 0.5,
-    stop_on_collision: bool = True,
-    dt: float = 0.1,
-    on_cycle: Callable[[dict], None] | None = None,
-) -> RunResult:
-    """Runs one episode from the simulator's current state.
+@dataclass
+class Cycle:
+    """What one mental cycle saw and did."""
+
+    result: object  # the simulator's StepResult after the action
+    action: np.ndarray  # the executed (v, omega)
+    heading: float  # the heading in the robot frame the context carried
+    attention: np.ndarray | None  # the attention vector (brains only)
+    z: np.ndarray | None  # the post-attentional scan of the context
+    velocity: tuple[float, float]  # the context's (v, omega) before the action
+    source: str  # who chose the action: "person", "teacher", "brain" or "controller"
+    primed: list = field(default_factory=list, repr=False)  # primed contexts (with values)
+
+
+class Episode:
+    """One run from the simulator's current state, advanced by :meth:`cycle`.
 
     With a ``localizer`` the planner works from its pose estimate (odometry fused with the
     beacons the laser sees) instead of the true pose; its largest position error is reported.
@@ -70,84 +71,162 @@ def drive(
     such as the oracle or the dynamic window baseline) drives instead of a brain.
 
     With ``goal`` the episode succeeds on reaching it (within ``goal_radius``); without, it
-    succeeds by lasting ``seconds`` without a collision (wandering). A ``planner`` gives the
-    heading towards the goal (re-planned inside ``scope`` when the path is obstructed);
-    without one the heading is the straight bearing to the goal, or 0 when wandering.
+    succeeds by lasting without a collision (wandering). A ``planner`` gives the heading
+    towards the goal (re-planned inside ``scope`` when the path is obstructed); a ``route``
+    gives the heading along a loop, for the teacher only when ``route_in_context`` is false
+    (wall following: the brain sees the scan and its velocity, thesis 4.3.1); without either
+    the heading is the straight bearing to the goal, or 0 when wandering.
+
+    ``values=True`` lets the brain's value system choose among its primed contexts (and queue
+    them for rewards), at the cost of a retrieval per cycle.
     """
-    laser = sim.laser
-    smoother = HeadingSmoother(10)
-    if (brain is None) == (controller is None):
-        raise ValueError("drive needs exactly one of a brain and a controller")
-    if teacher is not None and brain is None:
-        raise ValueError("a teacher needs a brain to teach")
-    if planner is not None:
-        if goal is None:
-            raise ValueError("a planner needs a goal")
-        planner.plan(goal)
-    result = sim.last
-    poses = [sim.pose.copy()]
-    collisions, imposed, length, least = 0, 0, 0.0, math.inf
-    touching = False
-    steps = int(round(seconds / dt))
-    success = False
-    worst = 0.0
-    for _ in range(steps):
-        true_pose = result.pose
-        if (
-            goal is not None
-            and math.hypot(goal[0] - true_pose[0], goal[1] - true_pose[1]) <= goal_radius
-        ):
-            success = True
-            break
-        pose = true_pose if localizer is None else localizer.x
-        heading = 0.0
+
+    def __init__(
+        self,
+        sim: Simulator,
+        brain: Brain | None,
+        *,
+        controller=None,
+        goal=None,
+        planner: GridPlanner | None = None,
+        route: Route | None = None,
+        route_in_context: bool = True,
+        teacher: Oracle | None = None,
+        scope: float = 15.0,
+        localizer: PoseFilter | None = None,
+        goal_radius: float = 0.5,
+        values: bool = False,
+        dt: float = 0.1,
+    ):
+        if (brain is None) == (controller is None):
+            raise ValueError("an episode needs exactly one of a brain and a controller")
+        if teacher is not None and brain is None:
+            raise ValueError("a teacher needs a brain to teach")
         if planner is not None:
+            if goal is None:
+                raise ValueError("a planner needs a goal")
+            planner.plan(goal)
+        if planner is not None and route is not None:
+            raise ValueError("give a planner or a route, not both")
+        self.sim, self.brain, self.controller, self.teacher = sim, brain, controller, teacher
+        self.goal, self.planner, self.route, self.scope = goal, planner, route, scope
+        self.route_in_context = route_in_context
+        self.localizer, self.goal_radius, self.values, self.dt = localizer, goal_radius, values, dt
+        self.smoother = HeadingSmoother(10)
+        self.result = sim.last
+        self.poses = [sim.pose.copy()]
+        self.collisions, self.imposed, self.length, self.least = 0, 0, 0.0, math.inf
+        self.worst = 0.0
+        self.reached = False
+        self._touching = False
+
+    def _heading(self, pose) -> tuple[float, float]:
+        """(heading for the teacher, heading for the brain's context), robot frame."""
+        laser, result = self.sim.laser, self.result
+        if self.planner is not None:
             if result.new_scan:
-                planner.observe(pose, result.scan, laser.bearings, laser.max_range)
-                if planner.obstructed(pose, scope):
-                    planner.replan(pose, result.scan, laser.bearings, scope)
-            planned = planner.heading(pose)
-            if planned is not None:
-                heading = relative(smoother(planned), pose[2])
-        elif goal is not None:
-            heading = relative(math.atan2(goal[1] - pose[1], goal[0] - pose[0]), pose[2])
-        velocity = (result.velocity[0], result.velocity[2])
-        attention = None
-        if controller is not None:
-            action = controller.action(
-                result.scan, laser.bearings, laser.max_range, heading, velocity
+                self.planner.observe(pose, result.scan, laser.bearings, laser.max_range)
+                if self.planner.obstructed(pose, self.scope):
+                    self.planner.replan(pose, result.scan, laser.bearings, self.scope)
+            planned = self.planner.heading(pose)
+            h = 0.0 if planned is None else relative(self.smoother(planned), pose[2])
+            return h, h
+        if self.route is not None:
+            h = relative(self.route.heading(pose), pose[2])
+            return h, (h if self.route_in_context else 0.0)
+        if self.goal is not None:
+            h = relative(math.atan2(self.goal[1] - pose[1], self.goal[0] - pose[0]), pose[2])
+            return h, h
+        return 0.0, 0.0
+
+    @property
+    def at_goal(self) -> bool:
+        if self.goal is None:
+            return False
+        p = self.result.pose
+        return math.hypot(self.goal[0] - p[0], self.goal[1] - p[1]) <= self.goal_radius
+
+    def cycle(self, imposed=None) -> Cycle:
+        """One mental cycle; ``imposed`` (v, omega) is a person's action, which overrides the
+        teacher, trains the brain and is executed."""
+        sim, laser, result, brain = self.sim, self.sim.laser, self.result, self.brain
+        pose = result.pose if self.localizer is None else self.localizer.x
+        if self.route is not None:
+            self.route.advance(result.pose)
+        teach_heading, heading = self._heading(pose)
+        velocity = (float(result.velocity[0]), float(result.velocity[2]))
+        attention = z = None
+        primed: list = []
+        source = "brain"
+        if self.controller is not None:
+            source = "controller"
+            action = self.controller.action(
+                result.scan, laser.bearings, laser.max_range, teach_heading, velocity
             )
         else:
             x, z, attention = brain.features(result.scan, velocity, heading)
-            action = brain.act(x)
-        if teacher is not None:
-            lesson = teacher.intervene(
-                action, result.scan, laser.bearings, laser.max_range, heading, velocity
+            action, primed = brain.decide(x) if self.values else (brain.act(x), [])
+        lesson = None
+        if imposed is not None:
+            lesson, source = np.asarray(imposed, dtype=np.float64), "person"
+        elif self.teacher is not None:
+            lesson = self.teacher.intervene(
+                action, result.scan, laser.bearings, laser.max_range, teach_heading, velocity
             )
-            if lesson is not None:
-                brain.learn(z, velocity, heading, lesson)
-                imposed += 1
-                action = lesson
+            source = "teacher" if lesson is not None else source
+        if lesson is not None:
+            brain.learn(z, velocity, heading, lesson)
+            self.imposed += 1
+            action = lesson
         if action is None:
             action = np.zeros(2)
-        result = sim.step(action, dt)
-        if localizer is not None:
-            localizer.predict(result.velocity, dt)
+        self.result = result = sim.step(action, self.dt)
+        if self.localizer is not None:
+            self.localizer.predict(result.velocity, self.dt)
             if result.new_scan:
-                localizer.update(observe_beacons(sim))
-            worst = max(worst, localizer.error(result.pose))
-        length += float(np.hypot(*(result.pose[:2] - poses[-1][:2])))
-        poses.append(result.pose.copy())
-        least = min(least, sim.clearance())
+                self.localizer.update(observe_beacons(sim))
+            self.worst = max(self.worst, self.localizer.error(result.pose))
+        self.length += float(np.hypot(*(result.pose[:2] - self.poses[-1][:2])))
+        self.poses.append(result.pose.copy())
+        self.least = min(self.least, sim.clearance())
+        if result.collision and not self._touching:
+            self.collisions += 1  # a collision is counted once, however long it lasts
+        self._touching = result.collision
+        self.reached = self.reached or self.at_goal
+        return Cycle(result, action, heading, attention, z, velocity, source, primed)
+
+    def summary(self) -> RunResult:
+        success = (self.reached or self.at_goal) if self.goal is not None else self.collisions == 0
+        return RunResult(
+            success,
+            self.collisions,
+            self.sim.time,
+            self.length,
+            self.least,
+            self.imposed,
+            np.array(self.poses),
+            self.worst,
+        )
+
+
+def drive(
+    sim: Simulator,
+    brain: Brain | None,
+    *,
+    seconds: float,
+    stop_on_collision: bool = True,
+    on_cycle: Callable[[Cycle], None] | None = None,
+    **episode,
+) -> RunResult:
+    """Runs an :class:`Episode` (``episode`` are its keyword arguments) for ``seconds`` of
+    simulated time, until the goal is reached, or until a collision."""
+    run = Episode(sim, brain, **episode)
+    for _ in range(int(round(seconds / run.dt))):
+        if run.at_goal:
+            break
+        cycle = run.cycle()
         if on_cycle is not None:
-            on_cycle(
-                {"result": result, "action": action, "heading": heading, "attention": attention}
-            )
-        if result.collision:
-            collisions += not touching  # a collision is counted once, however long it lasts
-            if stop_on_collision:
-                break
-        touching = result.collision
-    if goal is None:
-        success = collisions == 0
-    return RunResult(success, collisions, sim.time, length, least, imposed, np.array(poses), worst)
+            on_cycle(cycle)
+        if cycle.result.collision and stop_on_collision:
+            break
+    return run.summary()

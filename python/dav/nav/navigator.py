@@ -2,7 +2,9 @@
 
 Each mental cycle: attention on the scan (eqs. 5.3-5.5), the context vector (eq. 5.1), then
 either the teacher imposes an action, which trains the tree (AddPattern) and is executed, or
-the tree's retrieved action is executed: the robot performs while it learns.
+the tree's retrieved action is executed: the robot performs while it learns. Rewards reach the
+innate value system (thesis 3.5.5), which can overrule the tree's estimate with a better
+valued primed context.
 """
 
 from __future__ import annotations
@@ -14,7 +16,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dav import __version__, persist
-from dav.learn import IHDRRegressor
+from dav.learn import IHDRRegressor, PrimedContext
+from dav.learn.value import ValueSystem
 from dav.nav.attention import attend
 from dav.nav.context import Context
 
@@ -23,12 +26,14 @@ _KIND = "NavigatorBrain"
 
 @dataclass
 class Brain:
-    """What a navigator learns and saves: the tree, the context statistics, the attention."""
+    """What a navigator learns and saves: the tree, the context statistics, the attention
+    threshold and the value system."""
 
     tree: IHDRRegressor = field(default_factory=IHDRRegressor)
     context: Context = field(default_factory=Context)
     attention: float | None = 2.0  # T of eq. 5.5 (metres); None feeds the raw scan
     samples: int = 0
+    values: ValueSystem = field(default_factory=ValueSystem)
 
     def features(self, ranges: np.ndarray, velocity, heading: float):
         """(x, z, a): the context vector, the post-attentional scan and the attention vector.
@@ -48,12 +53,35 @@ class Brain:
             return None
         return self.tree.predict_one(x)
 
+    def decide(self, x: np.ndarray, k: int = 5) -> tuple[np.ndarray | None, list[PrimedContext]]:
+        """The action the value system chooses (eq. 4.3) and the k primed contexts it chose
+        from, nearest first; the nearest is queued for the rewards to come."""
+        if self.samples == 0:
+            return None, []
+        primed = self.tree.retrieve(x, k)
+        self.values.observe(primed[0].id)
+        chosen = self.values.select(primed)
+        return (self.tree.predict_one(x) if chosen is None else chosen.y.copy()), primed
+
+    def reward(self, r: float) -> None:
+        """A reward (good > 0, bad < 0) for what the robot did last (thesis 3.5.5)."""
+        self.values.reward(r)
+
     def learn(self, z: np.ndarray, velocity, heading: float, action) -> None:
-        """AddPattern with an imposed action; the context statistics learn the sample first."""
+        """AddPattern with an imposed action; the context statistics learn the sample first.
+        The value of the prototype that now holds the imposed action starts afresh."""
         self.context.update(z, np.asarray(velocity, dtype=np.float64), heading)
         x = self.context.vector(z, np.asarray(velocity, dtype=np.float64), heading)
         self.tree.update(x, np.asarray(action, dtype=np.float64))
         self.samples += 1
+        if self.values.q:
+            self.values.forget(self.tree.retrieve(x, 1)[0].id)
+
+    def ranges_of(self, x: np.ndarray) -> np.ndarray:
+        """The range image (metres) of a context vector: eq. 5.1 undone for its scan part."""
+        part = self.context.parts["r"]
+        w = self.context.weights["r"] or 1.0
+        return np.asarray(x)[: len(part.mean)] * part.scale / w + part.mean
 
     # -- persistence ---------------------------------------------------------------------------
 
@@ -72,6 +100,8 @@ class Brain:
             "context": parts,
             "attention": self.attention,
             "samples": self.samples,
+            "values": self.values.to_meta(),
+            "weights": self.context.weights,
         }
         persist.save(path, _KIND, meta, payload)
 
@@ -80,11 +110,12 @@ class Brain:
         meta, payload = persist.load(path, _KIND)
         tree = IHDRRegressor.from_record(meta["tree"], payload)
         n_ranges = len(meta["context"]["r"]["mean"])
-        context = Context(n_ranges)
+        context = Context(n_ranges, weights=meta.get("weights"))
         for k, p in meta["context"].items():
             part = context.parts[k]
             part.mean, part.trace, part.n = np.array(p["mean"]), float(p["trace"]), int(p["n"])
-        return cls(tree, context, meta["attention"], int(meta["samples"]))
+        values = ValueSystem.from_meta(meta["values"]) if "values" in meta else ValueSystem()
+        return cls(tree, context, meta["attention"], int(meta["samples"]), values)
 
 
 def relative(angle: float, yaw: float) -> float:

@@ -43,8 +43,9 @@ pub struct LwrFit {
 }
 
 /// Prototypes stored flat: x (dim_x each), y (dim_y each), u = their projection on the parent's
-/// discriminant subspace (dim_u each; empty at the root, which has no parent), and the number of
-/// samples each one averages (incremental vector quantisation).
+/// discriminant subspace (dim_u each; empty at the root, which has no parent), the number of
+/// samples each one averages (incremental vector quantisation), and a stable identity that
+/// survives merges and spawns (the value system attaches its q values to it, thesis 3.5.5).
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Prototypes {
     pub dim_x: usize,
@@ -54,6 +55,7 @@ pub struct Prototypes {
     pub y: Vec<f64>,
     pub u: Vec<f64>,
     pub count: Vec<u64>,
+    pub id: Vec<u64>,
 }
 
 impl Prototypes {
@@ -86,11 +88,12 @@ impl Prototypes {
         &self.u[i * self.dim_u..(i + 1) * self.dim_u]
     }
 
-    pub fn push(&mut self, x: &[f64], y: &[f64], u: &[f64], count: u64) {
+    pub fn push(&mut self, x: &[f64], y: &[f64], u: &[f64], count: u64, id: u64) {
         self.x.extend_from_slice(x);
         self.y.extend_from_slice(y);
         self.u.extend_from_slice(u);
         self.count.push(count);
+        self.id.push(id);
     }
 
     /// Squared distance of prototype i to a query: in the subspace where there is one, in the
@@ -120,8 +123,18 @@ impl Prototypes {
         best
     }
 
-    /// Amnesic update of prototype i towards (x, y, u) (eq. A.3 applied to a prototype).
-    pub fn merge(&mut self, i: usize, x: &[f64], y: &[f64], u: &[f64], schedule: &Amnesic) {
+    /// Amnesic update of prototype i towards (x, y, u) (eq. A.3 applied to a prototype); with
+    /// `replace_y` the new output replaces the stored one instead (thesis 4.3.1: an imposed
+    /// action overrides the action stored for a similar context).
+    pub fn merge(
+        &mut self,
+        i: usize,
+        x: &[f64],
+        y: &[f64],
+        u: &[f64],
+        schedule: &Amnesic,
+        replace_y: bool,
+    ) {
         self.count[i] += 1;
         let (a, b) = schedule.weights(self.count[i]);
         let blend = |dst: &mut [f64], src: &[f64]| {
@@ -131,7 +144,11 @@ impl Prototypes {
         };
         let (dx, dy, du) = (self.dim_x, self.dim_y, self.dim_u);
         blend(&mut self.x[i * dx..(i + 1) * dx], x);
-        blend(&mut self.y[i * dy..(i + 1) * dy], y);
+        if replace_y {
+            self.y[i * dy..(i + 1) * dy].copy_from_slice(y);
+        } else {
+            blend(&mut self.y[i * dy..(i + 1) * dy], y);
+        }
         blend(&mut self.u[i * du..(i + 1) * du], u);
     }
 
@@ -244,7 +261,7 @@ mod tests {
         let mut p = Prototypes::new(2, 1, 2);
         for i in 0..12 {
             let u = [(i as f64 * 0.37).sin(), (i as f64 * 0.91).cos()];
-            p.push(&u, &[3.0 + 2.0 * u[0] - u[1]], &u, 1 + i % 3);
+            p.push(&u, &[3.0 + 2.0 * u[0] - u[1]], &u, 1 + i % 3, i as u64);
         }
         let q = [0.2, -0.4];
         let mut out = [0.0];
@@ -260,16 +277,16 @@ mod tests {
     #[test]
     fn merge_is_a_running_mean_for_the_first_samples() {
         let mut p = Prototypes::new(1, 1, 1);
-        p.push(&[1.0], &[10.0], &[1.0], 1);
-        p.merge(0, &[3.0], &[20.0], &[3.0], &Amnesic::default());
+        p.push(&[1.0], &[10.0], &[1.0], 1, 0);
+        p.merge(0, &[3.0], &[20.0], &[3.0], &Amnesic::default(), false);
         assert_eq!((p.x(0)[0], p.y(0)[0], p.count[0]), (2.0, 15.0, 2));
     }
 
     #[test]
     fn nearest_uses_the_subspace_when_there_is_one() {
         let mut p = Prototypes::new(2, 1, 1);
-        p.push(&[0.0, 0.0], &[1.0], &[5.0], 1);
-        p.push(&[9.0, 9.0], &[2.0], &[0.0], 1);
+        p.push(&[0.0, 0.0], &[1.0], &[5.0], 1, 0);
+        p.push(&[9.0, 9.0], &[2.0], &[0.0], 1, 1);
         let mut out = [0.0];
         p.predict_nearest(&[0.0, 0.0], &[0.1], &mut out);
         assert_eq!(out[0], 2.0);

@@ -56,6 +56,7 @@ pub struct Primed {
     pub y: Vec<f64>,
     pub distance: f64,
     pub count: u64,
+    pub id: u64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -79,6 +80,7 @@ pub struct Tree {
     spread_x: AmnesicScalar,
     spread_y: AmnesicScalar,
     samples: u64,
+    next_id: u64,
 }
 
 /// The leaf a query reaches, with the query's projection on that leaf's parent subspace.
@@ -114,6 +116,7 @@ impl Tree {
             spread_x: AmnesicScalar::default(),
             spread_y: AmnesicScalar::default(),
             samples: 0,
+            next_id: 0,
         })
     }
 
@@ -248,8 +251,13 @@ impl Tree {
         };
         let radius = p.vq_radius * scales.sigma_x;
         match protos.nearest(x, &u) {
-            Some((i, d2)) if d2 <= radius * radius => protos.merge(i, x, y, &u, &sched),
-            _ => protos.push(x, y, &u, 1),
+            Some((i, d2)) if d2 <= radius * radius => {
+                protos.merge(i, x, y, &u, &sched, p.replace_outputs)
+            }
+            _ => {
+                protos.push(x, y, &u, 1, self.next_id);
+                self.next_id += 1;
+            }
         }
         // Step 8: spawn.
         if protos.len() > p.n_f && protos.len() >= *retry_at {
@@ -283,7 +291,7 @@ impl Tree {
         for i in 0..protos.len() {
             split.project(protos.x(i), &mut u);
             let c = split.choose(&u, &mut scratch);
-            groups[c].push(protos.x(i), protos.y(i), &u, protos.count[i]);
+            groups[c].push(protos.x(i), protos.y(i), &u, protos.count[i], protos.id[i]);
         }
         if groups.iter().filter(|g| !g.is_empty()).count() < 2 {
             return put_off(self);
@@ -393,6 +401,7 @@ impl Tree {
                 y: protos.y(i).to_vec(),
                 distance: d2.sqrt(),
                 count: protos.count[i],
+                id: protos.id[i],
             })
             .collect())
     }
@@ -524,6 +533,54 @@ mod tests {
         }
         assert_eq!(counted, 5000);
         assert!(t.stats().depth >= 3);
+    }
+
+    #[test]
+    fn prototype_ids_are_unique_and_survive_spawns() {
+        let t = grown(5000);
+        let mut ids: Vec<u64> = Vec::new();
+        for node in &t.nodes {
+            if let Kind::Leaf { protos, .. } = &node.kind {
+                assert_eq!(protos.id.len(), protos.len());
+                ids.extend(&protos.id);
+            }
+        }
+        let n = ids.len();
+        ids.sort_unstable();
+        ids.dedup();
+        assert_eq!(ids.len(), n, "duplicate prototype ids");
+        // Every id was handed out once, in order: 0..next_id covers exactly the stored ones.
+        assert_eq!(*ids.last().unwrap() + 1, t.next_id);
+        assert_eq!(t.next_id as usize, n);
+        // The prototype a query retrieves keeps its id while the tree grows and splits.
+        let mut u = grown(20);
+        let first = u.retrieve(&[0.3, -0.2], 1).unwrap()[0].clone();
+        let (xs, ys) = stream(3000);
+        u.add_patterns(&xs[40..], &ys[20..]).unwrap();
+        let found = u.nodes.iter().any(|node| match &node.kind {
+            Kind::Leaf { protos, .. } => (0..protos.len())
+                .any(|i| protos.id[i] == first.id && protos.x(i) == first.x.as_slice()),
+            _ => false,
+        });
+        assert!(found, "prototype {} lost", first.id);
+    }
+
+    #[test]
+    fn replace_outputs_overrides_the_stored_action() {
+        let params = |replace_outputs| IhdrParams {
+            vq_radius: 0.1,
+            replace_outputs,
+            ..Default::default()
+        };
+        for (replace, expected) in [(true, 7.0), (false, 0.5 * (1.0 + 7.0))] {
+            let mut t = Tree::new(1, 1, params(replace)).unwrap();
+            for (x, y) in [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.001, 7.0)] {
+                t.add_pattern(&[x], &[y]).unwrap();
+            }
+            let p = t.retrieve(&[0.0], 5).unwrap();
+            assert_eq!(p.len(), 3, "the last sample must merge");
+            assert!((p[0].y[0] - expected).abs() < 1e-12, "{replace}: {}", p[0].y[0]);
+        }
     }
 
     /// Solves A z = b by Gaussian elimination with partial pivoting; returns (z, ln |det A|).

@@ -37,6 +37,11 @@ pub struct IhdrParams {
     /// within `vq_radius * sigma_x` (in the parent's subspace) updates that prototype instead
     /// of adding one. 0 stores every sample.
     pub vq_radius: f64,
+    /// With incremental vector quantisation, the new output replaces the merged prototype's
+    /// instead of being averaged into it (thesis 4.3.1: "the old stored action value was
+    /// replaced with the new imposed one"). Right for a teacher who corrects; averaging is
+    /// right for noisy targets, hence the default.
+    pub replace_outputs: bool,
     /// Strength of the shrinkage of noisy centre differences before step 6 (see
     /// `split::denoised_differences`); 0 follows appendix A literally.
     pub denoise: f64,
@@ -65,6 +70,7 @@ impl Default for IhdrParams {
             rho2: None,
             new_cluster_distance: 0.0,
             vq_radius: 0.01,
+            replace_outputs: false,
             denoise: 3.0,
             leaf_model: LeafModel::Lwr,
             n_q: 8,
