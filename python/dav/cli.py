@@ -178,5 +178,55 @@ def navigate(
             typer.echo(f"{k}: {v}")
 
 
+@app.command()
+def teach(
+    world: Annotated[str, typer.Option(help="A built-in world or a world file.")] = "msu-floor2",
+    brain: Annotated[Path | None, typer.Option(help="A brain file to start from.")] = None,
+    port: Annotated[int, typer.Option(help="Port to serve on.")] = 8000,
+    host: Annotated[
+        str, typer.Option(help="Address to serve on; anything but loopback exposes the robot.")
+    ] = "127.0.0.1",
+    folder: Annotated[Path, typer.Option(help="Where the brain and recordings go.")] = Path(
+        "teach"
+    ),
+    teacher: Annotated[
+        bool, typer.Option("--teacher/--no-teacher", help="Start with the scripted teacher on.")
+    ] = True,
+    seed: Annotated[int, typer.Option(help="Seed of the simulator.")] = 0,
+) -> None:
+    """Teach the robot in the browser: serves the teaching UI (Ctrl-C saves and stops)."""
+    from dav.persist import BrainFileError
+    from dav.teach.server import AUTOSAVE, serve
+    from dav.teach.session import Session
+
+    _world(world)
+    try:
+        session = Session(world, brain=brain, folder=folder, teacher=teacher, seed=seed)
+    except BrainFileError as e:
+        raise typer.BadParameter(str(e), param_hint="--brain") from None
+    typer.echo(f"Dav is learning in {session.world.name}: open http://{host}:{port}")
+    typer.echo(
+        f"brain: {session.save_to} (autosaved every {AUTOSAVE:.0f} s and on Ctrl-C); "
+        f"recording: {session.recording}"
+    )
+    serve(session, host=host, port=port)
+
+
+@app.command()
+def replay(
+    log: Annotated[Path, typer.Argument(help="A teaching recording (.mcap).")],
+    brain: Annotated[Path, typer.Option(help="Brain file to write.")],
+) -> None:
+    """Retrains a brain from a teaching session's recording."""
+    from dav.teach.recording import replay as retrain
+
+    try:
+        b = retrain(log)
+    except (OSError, ValueError) as e:
+        raise typer.BadParameter(str(e), param_hint="LOG") from None
+    b.save(brain)
+    typer.echo(f"{brain}: {b.samples} samples, {b.values.rewards} rewards")
+
+
 if __name__ == "__main__":  # pragma: no cover
     app()

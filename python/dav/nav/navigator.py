@@ -35,6 +35,14 @@ class Brain:
     samples: int = 0
     values: ValueSystem = field(default_factory=ValueSystem)
 
+    @classmethod
+    def for_teaching(cls, loop: bool = False) -> Brain:
+        """An empty brain for on-line teaching: imposed actions replace the stored ones of
+        similar contexts (thesis 4.3.1); on a loop (wall following) the context is the scan and
+        the velocity only, no heading (thesis 4.3.1)."""
+        weights = {"theta": 0.0} if loop else None
+        return cls(tree=IHDRRegressor(replace_outputs=True), context=Context(weights=weights))
+
     def features(self, ranges: np.ndarray, velocity, heading: float):
         """(x, z, a): the context vector, the post-attentional scan and the attention vector.
         ``velocity`` is (v, omega); ``heading`` the planned heading in the robot frame."""

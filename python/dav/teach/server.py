@@ -1,0 +1,176 @@
+"""The teaching UI's web server (Starlette + uvicorn + WebSockets).
+
+The robot's 10 Hz mental cycle runs as an asyncio task whatever the browsers do; every cycle
+the new state goes to every open page over ``/ws``. A page sends commands as JSON
+(``{"type": "impose_point", "x": .., "y": ..}``, ``impose``, ``release``, ``reward``,
+``pause``, ``resume``, ``step``, ``reset``, ``teacher``, ``save``, ``load``); several pages can
+watch, and one teaches at a time: the first to send a command holds the session until it
+closes or has been silent for ``TEACHER_TIMEOUT`` seconds. The brain is autosaved every
+``AUTOSAVE`` seconds and when the server stops (Ctrl-C included).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import itertools
+import json
+import time
+from importlib import resources
+
+from starlette.applications import Starlette
+from starlette.responses import HTMLResponse, JSONResponse
+from starlette.routing import Route, WebSocketRoute
+from starlette.websockets import WebSocket, WebSocketDisconnect
+
+from dav.teach.session import Session
+
+CYCLE = 0.1  # the mental cycle (s)
+AUTOSAVE = 30.0  # seconds between autosaves
+TEACHER_TIMEOUT = 10.0  # seconds of silence after which another page may teach
+
+
+class Hub:
+    """The session, the pages watching it and who is teaching."""
+
+    def __init__(self, session: Session):
+        self.session = session
+        self.pages: dict[int, WebSocket] = {}
+        self.teacher: int | None = None
+        self._last_command = 0.0
+        self._ids = itertools.count(1)
+
+    def may_teach(self, page: int) -> bool:
+        free = self.teacher is None or time.monotonic() - self._last_command > TEACHER_TIMEOUT
+        if self.teacher == page or free:
+            self.teacher, self._last_command = page, time.monotonic()
+            return True
+        return False
+
+    def command(self, page: int, msg: dict) -> dict | None:
+        """Applies one command; returns a reply for the page, if any."""
+        kind = msg.get("type")
+        if not self.may_teach(page):
+            return {"type": "error", "message": "another page is teaching; watch or wait"}
+        s = self.session
+        try:
+            if kind == "impose_point":
+                v, w = s.impose_point(float(msg["x"]), float(msg["y"]))
+                return {"type": "imposed", "v": v, "omega": w}
+            if kind == "impose":
+                v, w = s.impose(float(msg["v"]), float(msg["omega"]))
+                return {"type": "imposed", "v": v, "omega": w}
+            if kind == "release":
+                s.release()
+            elif kind == "reward":
+                s.reward(float(msg["r"]))
+            elif kind in ("pause", "resume"):
+                s.paused = kind == "pause"
+            elif kind == "step":
+                s.paused = True
+                s.cycle()
+            elif kind == "reset":
+                s.reset()
+            elif kind == "teacher":
+                s.set_teacher(bool(msg["on"]))
+            elif kind == "save":
+                return {"type": "saved", "path": str(s.save(msg.get("path") or None))}
+            elif kind == "load":
+                s.load(msg["path"])
+                return {"type": "loaded", "path": msg["path"], "samples": s.brain.samples}
+            else:
+                return {"type": "error", "message": f"unknown command {kind!r}"}
+        except (KeyError, TypeError, ValueError, OSError) as e:
+            return {"type": "error", "message": f"{kind}: {e}"}
+        return None
+
+    def state(self, page: int) -> str:
+        teaching = "you" if self.teacher == page else ("other" if self.teacher else "nobody")
+        snap = self.session.snapshot() | {"type": "state", "teaching": teaching}
+        return json.dumps(snap, separators=(",", ":"))
+
+    async def broadcast(self) -> None:
+        for page, ws in list(self.pages.items()):
+            try:
+                await ws.send_text(self.state(page))
+            except (WebSocketDisconnect, RuntimeError):
+                self.leave(page)
+
+    def leave(self, page: int) -> None:
+        self.pages.pop(page, None)
+        if self.teacher == page:
+            self.teacher = None
+
+    async def run(self) -> None:
+        """The 10 Hz mental cycle, on deadlines so that slow pages never slow the robot."""
+        loop = asyncio.get_running_loop()
+        deadline = loop.time()
+        saved = loop.time()
+        while True:
+            if not self.session.paused:
+                self.session.cycle()
+            await self.broadcast()
+            if loop.time() - saved >= AUTOSAVE:
+                self.session.autosave()
+                saved = loop.time()
+            deadline += CYCLE
+            delay = deadline - loop.time()
+            if delay < -CYCLE:  # fell behind (a long save): start afresh, never burst
+                deadline, delay = loop.time(), 0.0
+            await asyncio.sleep(max(delay, 0.0))
+
+
+def create_app(session: Session) -> Starlette:
+    hub = Hub(session)
+    page = resources.files("dav.teach").joinpath("static/index.html").read_text()
+
+    async def index(request):
+        return HTMLResponse(page)
+
+    async def state(request):
+        return JSONResponse(session.snapshot() | {"scene": session.scene()})
+
+    async def socket(ws: WebSocket):
+        await ws.accept()
+        me = next(hub._ids)
+        hub.pages[me] = ws
+        await ws.send_text(json.dumps({"type": "scene", "page": me} | session.scene()))
+        try:
+            while True:
+                try:
+                    msg = json.loads(await ws.receive_text())
+                except json.JSONDecodeError as e:
+                    await ws.send_text(json.dumps({"type": "error", "message": f"bad JSON: {e}"}))
+                    continue
+                reply = hub.command(me, msg if isinstance(msg, dict) else {})
+                if reply is not None:
+                    await ws.send_text(json.dumps(reply))
+        except WebSocketDisconnect:
+            pass
+        finally:
+            hub.leave(me)
+
+    @contextlib.asynccontextmanager
+    async def lifespan(app):
+        task = asyncio.create_task(hub.run())
+        try:
+            yield
+        finally:
+            task.cancel()
+            with contextlib.suppress(asyncio.CancelledError):
+                await task
+            session.close()
+
+    app = Starlette(
+        routes=[Route("/", index), Route("/api/state", state), WebSocketRoute("/ws", socket)],
+        lifespan=lifespan,
+    )
+    app.state.hub = hub
+    return app
+
+
+def serve(session: Session, host: str = "127.0.0.1", port: int = 8000) -> None:
+    """Serves the teaching UI until Ctrl-C; the brain is saved on the way out."""
+    import uvicorn
+
+    uvicorn.run(create_app(session), host=host, port=port, log_level="warning")

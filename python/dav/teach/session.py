@@ -1,0 +1,226 @@
+"""A teaching session: the robot, its brain, the teachers and the recording, one cycle at a time.
+
+The robot performs from its brain every mental cycle; a person's imposed action (a click on
+the arc of eq. 5.14) or, when it is switched on, the scripted teacher's correction trains the
+brain and is executed (thesis 4.2, Fig. 4.3); rewards reach the value system. Every sample and
+reward is recorded (:mod:`dav.teach.recording`); the brain is saved atomically on
+:meth:`Session.autosave`. The web server (:mod:`dav.teach.server`) calls :meth:`Session.cycle`
+at 10 Hz and shows :meth:`Session.snapshot`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+from dav.nav.arcs import arc_command
+from dav.nav.drive import Cycle, Episode
+from dav.nav.navigator import Brain
+from dav.nav.route import Route
+from dav.teach.oracle import Oracle
+from dav.teach.recording import Recorder
+from dav.world import load_world
+from dav.world.sim import Simulator
+
+HOLD = 0.5  # seconds of simulated time a click keeps its action imposed
+
+
+class Session:
+    """See the module docstring.
+
+    Parameters
+    ----------
+    world : str or Path
+        A built-in world's name or a world file; a world with a ``meta.loop`` is taught as a
+        wall-following loop, any other one by wandering.
+    brain : path or None
+        A saved brain to start from (and to autosave to, unless ``save_to`` says otherwise).
+    save_to : path or None
+        Where the brain is saved; default ``brain.dav`` in ``folder``.
+    folder : path
+        Where the brain and the recordings go.
+    teacher : bool
+        Whether the scripted teacher starts switched on.
+    """
+
+    def __init__(
+        self,
+        world: str | os.PathLike[str] = "msu-floor2",
+        *,
+        brain: str | os.PathLike[str] | None = None,
+        save_to: str | os.PathLike[str] | None = None,
+        folder: str | os.PathLike[str] = "teach",
+        teacher: bool = True,
+        seed: int = 0,
+    ):
+        self.world = load_world(world)
+        self.folder = Path(folder)
+        self.folder.mkdir(parents=True, exist_ok=True)
+        loop = self.world.meta.get("loop")
+        self.brain = Brain.load(brain) if brain is not None else Brain.for_teaching(loop is not None)
+        self.save_to = Path(save_to or brain or self.folder / "brain.dav")
+        self.sim = Simulator(self.world, seed=seed)
+        self._loop = loop
+        self.oracle = Oracle()
+        self.teacher_on = teacher
+        self.paused = False
+        stamp = time.strftime("%Y%m%d-%H%M%S")
+        self.recording = self.folder / f"session-{stamp}.mcap"
+        self.recorder = Recorder(
+            self.recording, {"world": self.world.name, "loop": str(int(loop is not None))}
+        )
+        self.imposed: tuple[np.ndarray, float] | None = None  # (action, until sim time)
+        self.rewards = {"good": 0, "bad": 0}
+        self.cycle_ms = 0.0
+        self.saved_at = None
+        self.saved_samples = self.brain.samples
+        self.last: Cycle | None = None
+        self._start_episode()
+
+    def _start_episode(self) -> None:
+        self.route = Route(self._loop) if self._loop is not None else None
+        self.episode = Episode(
+            self.sim,
+            self.brain,
+            route=self.route,
+            route_in_context=False,
+            teacher=self.oracle if self.teacher_on else None,
+            values=True,
+        )
+
+    # -- commands ------------------------------------------------------------------------------
+
+    def impose(self, v: float, omega: float) -> tuple[float, float]:
+        """Imposes (v, omega), clipped to the robot's limits, for the next ``HOLD`` seconds."""
+        lim = self.sim.limits
+        if not (math.isfinite(v) and math.isfinite(omega)):
+            raise ValueError(f"an imposed action must be finite, got ({v}, {omega})")
+        a = np.array(
+            [min(max(v, lim.v_min), lim.v_max), min(max(omega, -lim.omega_max), lim.omega_max)]
+        )
+        self.imposed = (a, self.sim.time + HOLD)
+        return float(a[0]), float(a[1])
+
+    def impose_point(self, px: float, py: float) -> tuple[float, float]:
+        """Imposes the arc through a point (px, py) of the robot frame (eq. 5.14)."""
+        lim = self.sim.limits
+        return self.impose(*arc_command(px, py, v_max=lim.v_max, omega_max=lim.omega_max))
+
+    def release(self) -> None:
+        self.imposed = None
+
+    def reward(self, r: float) -> None:
+        """A reward for what the robot is doing (good > 0, bad < 0), for the value system."""
+        if self.last is None or self.brain.samples == 0:
+            raise ValueError("nothing has been learned yet: a reward has no context to reach")
+        self.brain.reward(r)
+        c = self.last
+        self.recorder.reward(self.sim.time, r, c.z, c.velocity, c.heading)
+        self.rewards["good" if r > 0 else "bad"] += 1
+
+    def set_teacher(self, on: bool) -> None:
+        self.teacher_on = bool(on)
+        self.episode.teacher = self.oracle if self.teacher_on else None
+
+    def reset(self) -> None:
+        """The robot back at the world's start (the brain keeps what it learned)."""
+        self.sim.reset()
+        self.imposed = None
+        self._start_episode()
+
+    def save(self, path: str | os.PathLike[str] | None = None) -> Path:
+        """Saves the brain atomically and flushes the recording."""
+        target = Path(path) if path is not None else self.save_to
+        if self.brain.samples:
+            self.brain.save(target)
+        self.recorder.flush()
+        self.saved_at, self.saved_samples = time.time(), self.brain.samples
+        return target
+
+    autosave = save
+
+    def load(self, path: str | os.PathLike[str]) -> None:
+        """Replaces the brain by a saved one; a bad file leaves the current brain in place."""
+        brain = Brain.load(path)
+        self.brain = brain
+        self.episode.brain = brain
+
+    def close(self) -> None:
+        """Saves the brain and closes the recording."""
+        self.save()
+        self.recorder.close()
+
+    # -- the mental cycle ----------------------------------------------------------------------
+
+    def cycle(self) -> Cycle:
+        t0 = time.perf_counter()
+        imposed = None
+        if self.imposed is not None:
+            action, until = self.imposed
+            if self.sim.time < until:
+                imposed = action
+            else:
+                self.imposed = None
+        c = self.episode.cycle(imposed)
+        if c.source in ("person", "teacher"):
+            self.recorder.sample(self.sim.time, c.z, c.velocity, c.heading, c.action, c.source)
+        self.last = c
+        ms = 1e3 * (time.perf_counter() - t0)
+        self.cycle_ms = ms if self.cycle_ms == 0 else 0.9 * self.cycle_ms + 0.1 * ms
+        return c
+
+    # -- what the page shows -------------------------------------------------------------------
+
+    def scene(self) -> dict:
+        """What does not change: the world's geometry and the laser's bearings."""
+        w = self.world
+        return {
+            "world": w.name,
+            "size": list(w.size),
+            "walls": [np.asarray(p).tolist() for p in w.walls],
+            "obstacles": [np.asarray(o.polygon).tolist() for o in w.obstacles],
+            "loop": self._loop,
+            "bearings": self.sim.laser.bearings.tolist(),
+            "max_range": self.sim.laser.max_range,
+            "footprint": [self.sim.footprint.length, self.sim.footprint.width],
+            "limits": {"v_max": self.sim.limits.v_max, "omega_max": self.sim.limits.omega_max},
+            "recording": str(self.recording),
+            "brain_file": str(self.save_to),
+        }
+
+    def snapshot(self) -> dict:
+        """The live state: pose, scan, command, primed range image, attention, figures."""
+        c, ep = self.last, self.episode
+        r = ep.result
+        primed = None
+        if c is not None and c.primed:
+            primed = np.round(self.brain.ranges_of(c.primed[0].x), 3).tolist()
+        stats = self.brain.tree.tree_stats() if self.brain.samples else {}
+        return {
+            "t": round(self.sim.time, 2),
+            "pose": [round(float(v), 3) for v in r.pose],
+            "scan": np.round(r.scan, 3).tolist(),
+            "people": self.sim.circles()[:, :2].round(3).tolist(),
+            "command": None if c is None else [round(float(a), 4) for a in c.action],
+            "source": None if c is None else c.source,
+            "imposed": None if self.imposed is None else self.imposed[0].round(4).tolist(),
+            "attention": None if c is None or c.attention is None else c.attention.tolist(),
+            "primed": primed,
+            "value": None if c is None or not c.primed else self.brain.values.value(c.primed[0].id),
+            "samples": self.brain.samples,
+            "prototypes": stats.get("prototypes", 0),
+            "nodes": stats.get("nodes", 0),
+            "depth": stats.get("depth", 0),
+            "cycle_ms": round(self.cycle_ms, 3),
+            "collisions": ep.collisions,
+            "imposed_here": ep.imposed,
+            "rewards": dict(self.rewards),
+            "teacher": self.teacher_on,
+            "paused": self.paused,
+            "laps": None if self.route is None else round(self.route.laps, 3),
+            "unsaved": self.brain.samples - self.saved_samples,
+        }

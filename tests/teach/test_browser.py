@@ -1,0 +1,119 @@
+"""The teaching UI in a real browser: Debian's chromium driven by Playwright."""
+
+import os
+import shutil
+import socket
+import threading
+import time
+from pathlib import Path
+
+import pytest
+import uvicorn
+
+from dav.teach.server import create_app
+from dav.teach.session import Session
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+ARTEFACTS = Path(os.environ.get("DAV_ARTEFACTS", "test-artefacts"))
+
+if not Path(CHROMIUM).exists():
+    if os.environ.get("CI"):
+        raise RuntimeError("chromium is missing: .ci/run installs it with apt-get")
+    pytest.skip("chromium is not installed", allow_module_level=True)
+playwright = pytest.importorskip("playwright.sync_api")
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture
+def served(tmp_path):
+    session = Session("msu-floor2", folder=tmp_path)
+    port = free_port()
+    server = uvicorn.Server(
+        uvicorn.Config(create_app(session), host="127.0.0.1", port=port, log_level="warning")
+    )
+    thread = threading.Thread(target=server.run, daemon=True)
+    thread.start()
+    deadline = time.monotonic() + 20
+    while not server.started:
+        assert time.monotonic() < deadline, "the server did not start"
+        time.sleep(0.05)
+    yield session, f"http://127.0.0.1:{port}/"
+    server.should_exit = True
+    thread.join(10)
+
+
+@pytest.fixture
+def page():
+    with playwright.sync_playwright() as p:
+        browser = p.chromium.launch(
+            executable_path=CHROMIUM,
+            headless=True,
+            args=["--no-sandbox", "--disable-background-networking", "--disable-gpu"],
+        )
+        page = browser.new_context(viewport={"width": 1320, "height": 760}).new_page()
+        errors: list[str] = []
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.errors = errors
+        yield page
+        browser.close()
+
+
+def test_a_click_in_the_laser_view_teaches_the_robot(served, page):
+    session, url = served
+    session.set_teacher(False)  # only the person teaches here
+    page.goto(url)
+    page.wait_for_function("window.davState() !== null && window.davScene() !== null")
+    before = page.evaluate("window.davState().samples")
+    box = page.locator("#laser").bounding_box()
+    # 3 m ahead and 1 m to the left of the robot, in the page's own robot-frame mapping.
+    cx, cy = page.evaluate(
+        "(() => { const L = document.getElementById('laser'); const s = L.height * 0.78 / 8;"
+        " return [L.width / 2 - 1.0 * s, L.height * 0.85 - 3.0 * s]; })()"
+    )
+    page.mouse.click(box["x"] + cx, box["y"] + cy)
+    page.wait_for_function("window.davState().source === 'person'", timeout=5000)
+    state = page.evaluate("window.davState()")
+    v, w = session.impose_point(3.0, 1.0)  # the arc of eq. 5.14 through the clicked point
+    session.release()
+    assert state["imposed"] == pytest.approx([v, w], abs=2e-3)
+    assert state["command"] == pytest.approx(state["imposed"], abs=1e-4)
+    assert state["samples"] > before
+
+    page.locator("#bad").click()
+    page.wait_for_function("window.davState().rewards.bad === 1", timeout=5000)
+    assert session.brain.values.rewards == 1
+    assert session.brain.values.q  # the punished context now has a value
+    page.keyboard.press("g")
+    page.wait_for_function("window.davState().rewards.good === 1", timeout=5000)
+
+    page.keyboard.press(" ")
+    page.wait_for_function("window.davState().paused === true", timeout=5000)
+    t = page.evaluate("window.davState().t")
+    page.locator("#step").click()
+    page.wait_for_function(f"window.davState().t > {t}", timeout=5000)
+
+    ARTEFACTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(ARTEFACTS / "teach.png"), full_page=True)
+    assert page.errors == []
+
+
+def test_one_page_teaches_at_a_time(served, page):
+    session, url = served
+    page.goto(url)
+    page.wait_for_function("window.davState() !== null")
+    page.keyboard.press("t")  # this page takes the session: the scripted teacher goes off
+    page.wait_for_function("window.davState().teacher === false", timeout=5000)
+    other = page.context.new_page()
+    other.goto(url)
+    other.wait_for_function("window.davState() !== null && window.davState().teaching")
+    assert other.evaluate("window.davState().teaching") == "other"
+    other.keyboard.press("t")
+    other.wait_for_function(
+        "document.getElementById('message').textContent.includes('another page')", timeout=5000
+    )
+    assert session.teacher_on is False
