@@ -6,7 +6,7 @@ PY      := $(VENV)/bin/python
 BUILT   := $(VENV)/.dav-built
 SOURCES := Cargo.toml pyproject.toml $(shell find crates -name '*.rs' -o -name 'Cargo.toml')
 
-.PHONY: install run test test-rust test-python lint bench clean
+.PHONY: install run run-quick test test-rust test-python lint bench clean
 
 install: $(BUILT)
 
@@ -19,7 +19,15 @@ $(BUILT): $(PY) $(SOURCES)
 	touch $@
 
 run: $(BUILT)
-	$(VENV)/bin/dav experiment ihdr-cross --quick
+	$(VENV)/bin/dav teach
+
+# The first command's quick form (CI): serve for 15 s with the scripted teacher, then stop,
+# check that the brain was saved, and replay the recording into a second brain.
+run-quick: $(BUILT)
+	rm -rf results/teach-quick
+	$(VENV)/bin/dav teach --seconds 15 --port 8765 --folder results/teach-quick
+	$(VENV)/bin/dav navigate --world msu-floor2 --brain results/teach-quick/brain.dav --wander --minutes 0.2 --json
+	$(VENV)/bin/dav replay results/teach-quick/session-*.mcap --brain results/teach-quick/replayed.dav
 
 test: test-rust test-python
 

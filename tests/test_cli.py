@@ -133,3 +133,41 @@ def test_experiment_barn_quick(tmp_path):
         rates = m[f"{driver}_success"] + m[f"{driver}_collision"] + m[f"{driver}_timeout"]
         assert rates == 1.0  # every run ends one way
         assert 0.0 <= m[f"{driver}_score"] <= 0.5 * m[f"{driver}_success"] + 1e-12
+
+
+def test_teach_serves_then_saves_and_replay_rebuilds_the_brain(tmp_path):
+    import socket
+
+    from dav.nav.navigator import Brain
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    result = runner.invoke(
+        app, ["teach", "--seconds", "4", "--port", str(port), "--folder", str(tmp_path)]
+    )
+    assert result.exit_code == 0, result.output
+    assert f"http://127.0.0.1:{port}" in result.output
+    saved = Brain.load(tmp_path / "brain.dav")
+    assert saved.samples >= 1  # the scripted teacher's first correction at least
+    (log,) = tmp_path.glob("session-*.mcap")
+    out = tmp_path / "again.dav"
+    result = runner.invoke(app, ["replay", str(log), "--brain", str(out)])
+    assert result.exit_code == 0, result.output
+    again = Brain.load(out)
+    assert again.samples == saved.samples
+    assert again.tree.to_record()[1] == saved.tree.to_record()[1]
+
+
+def test_replay_and_teach_name_bad_input(tmp_path):
+    junk = tmp_path / "junk.mcap"
+    junk.write_text("not a recording")
+    result = runner.invoke(app, ["replay", str(junk), "--brain", str(tmp_path / "b.dav")])
+    assert result.exit_code != 0 and "not an MCAP recording" in result.output
+    assert not (tmp_path / "b.dav").exists()
+    result = runner.invoke(app, ["teach", "--world", "no-such-world", "--seconds", "1"])
+    assert result.exit_code != 0 and "no-such-world" in result.output
+    bad = tmp_path / "bad.dav"
+    bad.write_bytes(b"garbage")
+    result = runner.invoke(app, ["teach", "--brain", str(bad), "--seconds", "1"])
+    assert result.exit_code != 0 and "--brain" in result.output

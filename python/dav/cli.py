@@ -193,6 +193,9 @@ def teach(
         bool, typer.Option("--teacher/--no-teacher", help="Start with the scripted teacher on.")
     ] = True,
     seed: Annotated[int, typer.Option(help="Seed of the simulator.")] = 0,
+    seconds: Annotated[
+        float | None, typer.Option(help="Stop after this many seconds (scripts, CI).")
+    ] = None,
 ) -> None:
     """Teach the robot in the browser: serves the teaching UI (Ctrl-C saves and stops)."""
     from dav.persist import BrainFileError
@@ -209,7 +212,8 @@ def teach(
         f"brain: {session.save_to} (autosaved every {AUTOSAVE:.0f} s and on Ctrl-C); "
         f"recording: {session.recording}"
     )
-    serve(session, host=host, port=port)
+    serve(session, host=host, port=port, seconds=seconds)
+    typer.echo(f"saved {session.save_to}: {session.brain.samples} samples learned")
 
 
 @app.command()

@@ -117,3 +117,17 @@ def test_one_page_teaches_at_a_time(served, page):
         "document.getElementById('message').textContent.includes('another page')", timeout=5000
     )
     assert session.teacher_on is False
+
+
+def test_the_speed_control_runs_more_cycles_per_tick(served, page):
+    session, url = served
+    page.goto(url)
+    page.wait_for_function("window.davState() !== null")
+    page.keyboard.press("3")  # 5x
+    page.wait_for_function("window.davState().speed === 5", timeout=5000)
+    page.locator("#speed").select_option("10")
+    page.wait_for_function("window.davState().speed === 10", timeout=5000)
+    t0, w0 = page.evaluate("[window.davState().t, performance.now()]")
+    page.wait_for_function(f"window.davState().t > {t0} + 3", timeout=10000)
+    t1, w1 = page.evaluate("[window.davState().t, performance.now()]")
+    assert (t1 - t0) / ((w1 - w0) / 1000) > 2.0  # faster than real time (10x when idle)

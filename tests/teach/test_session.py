@@ -136,7 +136,7 @@ def test_a_saved_brain_comes_back_with_its_teaching_state(session, tmp_path):
     back = Brain.load(path)
     assert back.samples == session.brain.samples
     assert back.values.q == session.brain.values.q
-    assert back.context.weights == session.brain.context.weights == {"r": 1, "v": 1, "theta": 0}
+    assert back.context.weights == session.brain.context.weights == {"r": 1, "v": 0.2, "theta": 0}
     assert back.tree.replace_outputs
     x = session.last.primed[0].x
     assert back.act(x) == pytest.approx(session.brain.act(x))

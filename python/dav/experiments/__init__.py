@@ -11,6 +11,7 @@ from dav.experiments import (
     ihdr_cross,
     navigate,
     planner_costs,
+    wall_following,
 )
 
 EXPERIMENTS = {
@@ -21,6 +22,7 @@ EXPERIMENTS = {
     "ihdr-cross": ihdr_cross.run,
     "navigate": navigate.run,
     "planner-costs": planner_costs.run,
+    "wall-following": wall_following.run,
 }
 
 __all__ = ["EXPERIMENTS"]

@@ -38,10 +38,19 @@ class Brain:
     @classmethod
     def for_teaching(cls, loop: bool = False) -> Brain:
         """An empty brain for on-line teaching: imposed actions replace the stored ones of
-        similar contexts (thesis 4.3.1); on a loop (wall following) the context is the scan and
-        the velocity only, no heading (thesis 4.3.1)."""
-        weights = {"theta": 0.0} if loop else None
-        return cls(tree=IHDRRegressor(replace_outputs=True), context=Context(weights=weights))
+        similar contexts (thesis 4.3.1).
+
+        On a loop (wall following, thesis 4.3.1) there is no heading in the context, and the
+        settings are the ones measured best by ``dav experiment wall-following`` (floor 2 ->
+        floor 3): attention T = 4 m, so that the wall ahead is seen before the turn (T = 2 m:
+        0.6 laps, then a collision), and the velocity part weighted 0.2: at 1 the tree copies
+        its last action and drives straight into the wall of a turn it missed (1.6 laps, 2-3
+        collisions); at 0.2 or 0 it drives two laps with 0.6 m clearance.
+        """
+        if not loop:
+            return cls(tree=IHDRRegressor(replace_outputs=True))
+        context = Context(weights={"v": 0.2, "theta": 0.0})
+        return cls(tree=IHDRRegressor(replace_outputs=True), context=context, attention=4.0)
 
     def features(self, ranges: np.ndarray, velocity, heading: float):
         """(x, z, a): the context vector, the post-attentional scan and the attention vector.

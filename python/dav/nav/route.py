@@ -57,9 +57,7 @@ class Route:
         ab = b - a
         t = np.clip(np.einsum("ij,ij->i", xy - a, ab) / np.einsum("ij,ij->i", ab, ab), 0, 1)
         foot = a + ab * t[:, None]
-        return self._start[:-1] + t * (self._start[1:] - self._start[:-1]), np.hypot(
-            *(foot - xy).T
-        )
+        return self._start[:-1] + t * (self._start[1:] - self._start[:-1]), np.hypot(*(foot - xy).T)
 
     def advance(self, pose) -> None:
         """Updates the progress from a pose: the nearest projection within the window ahead

@@ -23,8 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from mcap.exceptions import McapError
-from mcap.stream_reader import StreamReader
 from mcap.records import Channel, Message, Metadata
+from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 
 from dav import __version__

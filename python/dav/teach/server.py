@@ -3,7 +3,8 @@
 The robot's 10 Hz mental cycle runs as an asyncio task whatever the browsers do; every cycle
 the new state goes to every open page over ``/ws``. A page sends commands as JSON
 (``{"type": "impose_point", "x": .., "y": ..}``, ``impose``, ``release``, ``reward``,
-``pause``, ``resume``, ``step``, ``reset``, ``teacher``, ``save``, ``load``); several pages can
+``pause``, ``resume``, ``step``, ``reset``, ``teacher``, ``speed``, ``save``, ``load``); several
+pages can
 watch, and one teaches at a time: the first to send a command holds the session until it
 closes or has been silent for ``TEACHER_TIMEOUT`` seconds. The brain is autosaved every
 ``AUTOSAVE`` seconds and when the server stops (Ctrl-C included).
@@ -28,6 +29,7 @@ from dav.teach.session import Session
 CYCLE = 0.1  # the mental cycle (s)
 AUTOSAVE = 30.0  # seconds between autosaves
 TEACHER_TIMEOUT = 10.0  # seconds of silence after which another page may teach
+SPEEDS = (1, 2, 5, 10)  # simulated time against wall time
 
 
 class Hub:
@@ -39,6 +41,7 @@ class Hub:
         self.teacher: int | None = None
         self._last_command = 0.0
         self._ids = itertools.count(1)
+        self.speed = 1  # mental cycles per 0.1 s of wall time (simulated time runs faster)
 
     def may_teach(self, page: int) -> bool:
         free = self.teacher is None or time.monotonic() - self._last_command > TEACHER_TIMEOUT
@@ -73,6 +76,11 @@ class Hub:
                 s.reset()
             elif kind == "teacher":
                 s.set_teacher(bool(msg["on"]))
+            elif kind == "speed":
+                speed = int(msg["speed"])
+                if speed not in SPEEDS:
+                    raise ValueError(f"speed must be one of {SPEEDS}, got {speed}")
+                self.speed = speed
             elif kind == "save":
                 return {"type": "saved", "path": str(s.save(msg.get("path") or None))}
             elif kind == "load":
@@ -86,7 +94,11 @@ class Hub:
 
     def state(self, page: int) -> str:
         teaching = "you" if self.teacher == page else ("other" if self.teacher else "nobody")
-        snap = self.session.snapshot() | {"type": "state", "teaching": teaching}
+        snap = self.session.snapshot() | {
+            "type": "state",
+            "teaching": teaching,
+            "speed": self.speed,
+        }
         return json.dumps(snap, separators=(",", ":"))
 
     async def broadcast(self) -> None:
@@ -107,7 +119,7 @@ class Hub:
         deadline = loop.time()
         saved = loop.time()
         while True:
-            if not self.session.paused:
+            for _ in range(self.speed if not self.session.paused else 0):
                 self.session.cycle()
             await self.broadcast()
             if loop.time() - saved >= AUTOSAVE:
@@ -169,8 +181,20 @@ def create_app(session: Session) -> Starlette:
     return app
 
 
-def serve(session: Session, host: str = "127.0.0.1", port: int = 8000) -> None:
-    """Serves the teaching UI until Ctrl-C; the brain is saved on the way out."""
+def serve(
+    session: Session, host: str = "127.0.0.1", port: int = 8000, seconds: float | None = None
+) -> None:
+    """Serves the teaching UI until Ctrl-C (or for ``seconds``); the brain is saved on the way
+    out."""
+    import threading
+
     import uvicorn
 
-    uvicorn.run(create_app(session), host=host, port=port, log_level="warning")
+    server = uvicorn.Server(
+        uvicorn.Config(create_app(session), host=host, port=port, log_level="warning")
+    )
+    if seconds is not None:
+        timer = threading.Timer(seconds, lambda: setattr(server, "should_exit", True))
+        timer.daemon = True
+        timer.start()
+    server.run()

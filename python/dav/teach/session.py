@@ -61,7 +61,9 @@ class Session:
         self.folder = Path(folder)
         self.folder.mkdir(parents=True, exist_ok=True)
         loop = self.world.meta.get("loop")
-        self.brain = Brain.load(brain) if brain is not None else Brain.for_teaching(loop is not None)
+        self.brain = (
+            Brain.load(brain) if brain is not None else Brain.for_teaching(loop is not None)
+        )
         self.save_to = Path(save_to or brain or self.folder / "brain.dav")
         self.sim = Simulator(self.world, seed=seed)
         self._loop = loop

@@ -261,7 +261,7 @@ mod tests {
         let mut p = Prototypes::new(2, 1, 2);
         for i in 0..12 {
             let u = [(i as f64 * 0.37).sin(), (i as f64 * 0.91).cos()];
-            p.push(&u, &[3.0 + 2.0 * u[0] - u[1]], &u, 1 + i % 3, i as u64);
+            p.push(&u, &[3.0 + 2.0 * u[0] - u[1]], &u, 1 + i % 3, i);
         }
         let q = [0.2, -0.4];
         let mut out = [0.0];

@@ -579,7 +579,11 @@ mod tests {
             }
             let p = t.retrieve(&[0.0], 5).unwrap();
             assert_eq!(p.len(), 3, "the last sample must merge");
-            assert!((p[0].y[0] - expected).abs() < 1e-12, "{replace}: {}", p[0].y[0]);
+            assert!(
+                (p[0].y[0] - expected).abs() < 1e-12,
+                "{replace}: {}",
+                p[0].y[0]
+            );
         }
     }
 
