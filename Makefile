@@ -51,6 +51,7 @@ bench: $(BUILT)
 	$(PY) bench/sim.py
 	$(PY) bench/planner.py
 	$(PY) bench/navigator.py
+	$(PY) bench/teach.py
 
 clean:
 	rm -rf $(VENV) target results

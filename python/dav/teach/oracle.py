@@ -16,6 +16,8 @@ import numpy as np
 
 from dav.nav.arcs import arc_clearance, scan_points
 
+CLEARANCE_CAP = 1.0  # m: the oracle's scores stop caring about clearance beyond this
+
 
 @dataclass
 class Oracle:
@@ -38,7 +40,12 @@ class Oracle:
         self._v, self._w = (a.ravel() for a in np.meshgrid(v, w))
 
     def _clearance(self, pts, v, w, velocity):
-        return arc_clearance(
+        """Free time and clearance (capped at CLEARANCE_CAP, all the oracle looks at) of arcs.
+        Points that no footprint along any arc can come within the cap of are left out."""
+        fastest = max(float(np.max(np.abs(v))), abs(float(velocity[0])))
+        reach = fastest * self.horizon + math.hypot(self.half_length, self.half_width)
+        pts = pts[np.hypot(pts[:, 0], pts[:, 1]) <= reach + CLEARANCE_CAP]
+        free, clear = arc_clearance(
             pts,
             v,
             w,
@@ -49,6 +56,7 @@ class Oracle:
             start=velocity,
             limits=(self.accel, self.alpha),
         )
+        return free, np.minimum(clear, CLEARANCE_CAP)
 
     def action(
         self,
@@ -75,7 +83,7 @@ class Oracle:
         turn_error = np.abs(
             np.remainder(heading - self._w * self.look_ahead + math.pi, 2 * math.pi) - math.pi
         )
-        score = -0.5 * turn_error + self._v / self.v_max + 0.3 * np.minimum(clear, 1.0)
+        score = -0.5 * turn_error + self._v / self.v_max + 0.3 * clear
         best = int(np.argmax(np.where(moving, score, -np.inf)))
         return np.array([self._v[best], self._w[best]])
 

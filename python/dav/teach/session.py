@@ -178,8 +178,9 @@ class Session:
     # -- what the page shows -------------------------------------------------------------------
 
     def scene(self) -> dict:
-        """What does not change: the world's geometry and the laser's bearings."""
+        """What a page needs once: the world's geometry, the laser's bearings, the trail so far."""
         w = self.world
+        trail = np.array(self.episode.poses[-5000:])[::5, :2]
         return {
             "world": w.name,
             "size": list(w.size),
@@ -192,6 +193,7 @@ class Session:
             "limits": {"v_max": self.sim.limits.v_max, "omega_max": self.sim.limits.omega_max},
             "recording": str(self.recording),
             "brain_file": str(self.save_to),
+            "trail": trail.round(2).tolist(),
         }
 
     def snapshot(self) -> dict:
