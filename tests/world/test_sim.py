@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from dav.world import parse_world
+from dav.world import WorldError, parse_world
 from dav.world.laser import Laser
 from dav.world.sim import Limits, Simulator
 
@@ -80,6 +80,27 @@ def test_people_walk_their_paths_and_wait_for_the_robot():
     cx, cy, r = s.circles()[0]
     assert s.footprint.distance_to(s.pose, cx, cy) > r
     assert cy == pytest.approx(2.0 + 0.35 + 0.25, abs=0.06)
+
+
+def test_a_person_who_may_sidestep_walks_round_the_robot():
+    person = "people:\n  - {path: [[9, 3], [1, 3]], speed: 0.8, loop: false, sidestep: 0.8}\n"
+    s = sim(BOX + person)
+    s.reset(pose=(5.0, 3.0, 0.0))  # the robot stands on the person's path
+    least, widest = np.inf, 0.0
+    for _ in range(150):
+        s.step((0.0, 0.0))
+        cx, cy, r = s.circles()[0]
+        least = min(least, float(s.footprint.distance_to(s.pose, cx, cy)) - r)
+        widest = max(widest, abs(cy - 3.0))
+    assert cx == pytest.approx(1.0, abs=0.1)  # past the robot, at the end of the path
+    assert cy == pytest.approx(3.0, abs=1e-9)  # and back on it
+    assert least > 0.05 - 1e-9  # never closer than a person lets themselves come
+    # It stepped aside by at least what it takes (half the footprint, its radius, 5 cm) and
+    # never by more than its sidestep.
+    assert 0.35 + 0.25 + 0.05 <= widest <= 0.8 + 1e-9
+    sidestep = person.replace("sidestep: 0.8", "sidestep: -1")
+    with pytest.raises(WorldError, match="sidestep"):
+        parse_world(BOX + sidestep, "box.yaml")
 
 
 def test_walking_into_a_person_is_a_collision():

@@ -16,7 +16,7 @@
    predicts them.
 4. Autonomous runs on ``msu-floor3`` (Fig. 4.9): the brain alone drives the loop (laps,
    time per pass, minimum clearance, collisions), and a long run among passers-by walking the
-   loop the other way (thesis: 3.5 hours, no collision).
+   loop the other way and stepping aside to pass the robot (thesis: 3.5 hours, no collision).
 
 Errors are Euclidean distances between the true and predicted (v, omega). The thesis does not
 define its "normalized mean square error"; it states the output ranges (v in [0, 1], omega in
@@ -142,7 +142,8 @@ def label(world, brain: Brain, n: int, seed: int):
 
 
 def passers_by(loop, n: int, rng: np.random.Generator, offset: float = 0.6) -> tuple:
-    """People walking the loop the other way, ``offset`` to the side of its centre line."""
+    """People walking the loop the other way, ``offset`` to the side of its centre line, who
+    step aside (up to 0.5 m) to get past the robot, as passers-by do."""
     ring = shapely.LinearRing(loop).offset_curve(offset, join_style="mitre")
     pts = np.asarray(ring.coords)[::-1]
     line = shapely.LineString(pts)
@@ -153,7 +154,7 @@ def passers_by(loop, n: int, rng: np.random.Generator, offset: float = 0.6) -> t
         after = [p for p in pts if line.project(shapely.Point(p)) > s]
         before = [p for p in pts if line.project(shapely.Point(p)) <= s]
         path = np.vstack([start, *after, *before[1:], start])
-        people.append(Person(path=path, speed=float(rng.uniform(0.5, 0.9))))
+        people.append(Person(path=path, speed=float(rng.uniform(0.5, 0.9)), sidestep=0.5))
     return tuple(people)
 
 

@@ -52,6 +52,7 @@ class Person:
     speed: float
     radius: float = 0.25
     loop: bool = True
+    sidestep: float = 0.0  # m a person blocked by the robot steps aside to pass it (0: waits)
 
 
 @dataclass(frozen=True)
@@ -162,8 +163,10 @@ def _obstacle(item: Any, key: str, place: _Place) -> Obstacle:
 
 def _person(item: Any, key: str, place: _Place) -> Person:
     if not isinstance(item, dict):
-        raise place.error(key, "expected {path: [[x, y], ...], speed: m/s, radius: m, loop: bool}")
-    extra = set(item) - {"path", "speed", "radius", "loop"}
+        raise place.error(
+            key, "expected {path: [[x, y], ...], speed: m/s, radius: m, loop: bool, sidestep: m}"
+        )
+    extra = set(item) - {"path", "speed", "radius", "loop", "sidestep"}
     if extra:
         raise place.error(key, f"unknown field(s) {sorted(extra)}")
     if "path" not in item:
@@ -172,8 +175,15 @@ def _person(item: Any, key: str, place: _Place) -> Person:
     loop = item.get("loop", True)
     if not isinstance(loop, bool):
         raise place.error(f"{key}.loop", f"expected true or false, got {loop!r}")
+    sidestep = _number(item, "sidestep", key, place, 0.0)
+    if sidestep < 0:
+        raise place.error(f"{key}.sidestep", f"must be >= 0, got {sidestep}")
     return Person(
-        path, _number(item, "speed", key, place), _number(item, "radius", key, place, 0.25), loop
+        path,
+        _number(item, "speed", key, place),
+        _number(item, "radius", key, place, 0.25),
+        loop,
+        sidestep,
     )
 
 

@@ -61,7 +61,15 @@ class Footprint:
 
 class Crowd:
     """People walking polylines at constant speeds (a closed tour, or there and back for a
-    two-point path, when ``loop``; otherwise to the end and stop), all updated at once."""
+    two-point path, when ``loop``; otherwise to the end and stop), all updated at once.
+
+    ``shift`` is each person's offset to the right of their path: a person whose ``sidestep``
+    is positive steps aside (at ``LATERAL`` m/s, up to ``sidestep``) when the robot is in the
+    way within ``LOOK`` metres ahead, and drifts back to the path at half that speed once the
+    way is clear."""
+
+    LATERAL = 1.0  # m/s
+    LOOK = 2.0  # m
 
     def __init__(self, people: tuple[Person, ...]):
         paths = []
@@ -84,14 +92,20 @@ class Crowd:
         self.loop = np.array([p.loop for p in people], dtype=bool)
         self.speed = np.array([p.speed for p in people])
         self.radius = np.array([p.radius for p in people])
+        self.sidestep = np.array([p.sidestep for p in people])
         self.s = np.zeros(n)
+        self.shift = np.zeros(n)
         self.xy = self.positions()
 
     def __len__(self) -> int:
         return len(self.s)
 
     def positions(self, s: np.ndarray | None = None) -> np.ndarray:
-        """(n, 2) positions at arc lengths s (default: the current ones)."""
+        """(n, 2) points of the paths at arc lengths s (default: the current ones)."""
+        return self.locate(s)[0]
+
+    def locate(self, s: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(points, unit right-hand normals) of the paths at arc lengths s."""
         s = self.s if s is None else s
         total = np.where(self.total > 0, self.total, 1.0)
         s = np.where(self.loop, np.mod(s, total), np.minimum(s, self.total))
@@ -100,7 +114,11 @@ class Crowd:
         c0, c1 = self.cum[rows, k], self.cum[rows, k + 1]
         span = np.where(np.isfinite(c1) & (c1 > c0), c1 - c0, 1.0)
         t = np.clip((s - c0) / span, 0.0, 1.0)[:, None]
-        return self.points[rows, k] + t * (self.points[rows, k + 1] - self.points[rows, k])
+        a, b = self.points[rows, k], self.points[rows, k + 1]
+        d = b - a
+        norm = np.hypot(d[:, 0], d[:, 1])
+        right = np.column_stack([d[:, 1], -d[:, 0]]) / np.where(norm > 0, norm, 1.0)[:, None]
+        return a + t * d, right
 
     def circles(self) -> np.ndarray:
         return np.column_stack([self.xy, self.radius])
@@ -216,15 +234,35 @@ class Simulator:
         return self.velocity + np.clip(target - self.velocity, -step, step)
 
     def _move_people(self, dt: float) -> None:
-        """People step on, except those who would come within 5 cm of the robot: they wait."""
+        """People step on, except where they would come within 5 cm of the robot: then they
+        step aside while walking, or stand and step aside, or wait (see :class:`Crowd`)."""
         crowd = self.crowd
         if not len(crowd):
             return
+        aside = np.minimum(crowd.shift + crowd.LATERAL * dt, crowd.sidestep)
+        back = np.maximum(crowd.shift - 0.5 * crowd.LATERAL * dt, 0.0)
         ahead = crowd.s + crowd.speed * dt
-        nxt = crowd.positions(ahead)
-        free = self.footprint.distance_to(self.pose, nxt[:, 0], nxt[:, 1]) > crowd.radius + 0.05
-        crowd.s = np.where(free, ahead, crowd.s)
-        crowd.xy = np.where(free[:, None], nxt, crowd.xy)
+        # Candidates in order of preference: walk on (drifting back), walk on stepping aside,
+        # stand stepping aside, wait.
+        s_cand = np.column_stack([ahead, ahead, crowd.s, crowd.s])
+        shift_cand = np.column_stack([back, aside, aside, crowd.shift])
+        rows = np.arange(len(crowd))
+        xy = np.empty(s_cand.shape + (2,))
+        for j in range(s_cand.shape[1]):
+            point, right = crowd.locate(s_cand[:, j])
+            xy[:, j] = point + shift_cand[:, j, None] * right
+        gap = self.footprint.distance_to(self.pose, xy[..., 0], xy[..., 1])
+        free = gap > crowd.radius[:, None] + 0.05
+        free[:, -1] = True  # waiting is always possible
+        way = np.full(len(crowd), np.inf)
+        for look in np.linspace(0.5, crowd.LOOK, 4):
+            point, right = crowd.locate(crowd.s + look)
+            there = point + crowd.shift[:, None] * right
+            way = np.minimum(way, self.footprint.distance_to(self.pose, *there.T))
+        free[:, 0] &= way > crowd.radius + 0.3  # robot in the way: no drifting back
+        pick = free.argmax(axis=1)
+        crowd.s, crowd.shift = s_cand[rows, pick], shift_cand[rows, pick]
+        crowd.xy = xy[rows, pick]
 
     @staticmethod
     def _integrate(pose: np.ndarray, v: np.ndarray, dt: float) -> np.ndarray:
