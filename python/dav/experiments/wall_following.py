@@ -143,7 +143,7 @@ def label(world, brain: Brain, n: int, seed: int):
 
 def passers_by(loop, n: int, rng: np.random.Generator, offset: float = 0.6) -> tuple:
     """People walking the loop the other way, ``offset`` to the side of its centre line, who
-    step aside (up to 0.5 m) to get past the robot, as passers-by do."""
+    step aside (up to 1 m) to get past the robot, as passers-by do."""
     ring = shapely.LinearRing(loop).offset_curve(offset, join_style="mitre")
     pts = np.asarray(ring.coords)[::-1]
     line = shapely.LineString(pts)
@@ -154,7 +154,7 @@ def passers_by(loop, n: int, rng: np.random.Generator, offset: float = 0.6) -> t
         after = [p for p in pts if line.project(shapely.Point(p)) > s]
         before = [p for p in pts if line.project(shapely.Point(p)) <= s]
         path = np.vstack([start, *after, *before[1:], start])
-        people.append(Person(path=path, speed=float(rng.uniform(0.5, 0.9)), sidestep=0.5))
+        people.append(Person(path=path, speed=float(rng.uniform(0.5, 0.9)), sidestep=1.0))
     return tuple(people)
 
 

@@ -64,9 +64,10 @@ class Crowd:
     two-point path, when ``loop``; otherwise to the end and stop), all updated at once.
 
     ``shift`` is each person's offset to the right of their path: a person whose ``sidestep``
-    is positive steps aside (at ``LATERAL`` m/s, up to ``sidestep``) when the robot is in the
-    way within ``LOOK`` metres ahead, and drifts back to the path at half that speed once the
-    way is clear."""
+    is positive steps aside (at ``LATERAL`` m/s, to the right by preference, up to
+    ``sidestep`` either way, never into a wall) when the robot is in the way within ``LOOK``
+    metres ahead, backs off along the path when pressed, and drifts back to the path at half
+    that speed once the way is clear."""
 
     LATERAL = 1.0  # m/s
     LOOK = 2.0  # m
@@ -239,25 +240,35 @@ class Simulator:
         crowd = self.crowd
         if not len(crowd):
             return
-        aside = np.minimum(crowd.shift + crowd.LATERAL * dt, crowd.sidestep)
-        back = np.maximum(crowd.shift - 0.5 * crowd.LATERAL * dt, 0.0)
+        step = crowd.LATERAL * dt
+        right = np.minimum(crowd.shift + step, crowd.sidestep)
+        left = np.maximum(crowd.shift - step, -crowd.sidestep)
+        back = crowd.shift - np.sign(crowd.shift) * np.minimum(np.abs(crowd.shift), 0.5 * step)
         ahead = crowd.s + crowd.speed * dt
-        # Candidates in order of preference: walk on (drifting back), walk on stepping aside,
-        # stand stepping aside, wait.
-        s_cand = np.column_stack([ahead, ahead, crowd.s, crowd.s])
-        shift_cand = np.column_stack([back, aside, aside, crowd.shift])
+        retreat = np.where(crowd.sidestep > 0, crowd.s - crowd.speed * dt, crowd.s)
+        # Candidates in order of preference: walk on (drifting back to the path), walk on
+        # stepping right, or left, stand stepping right, or left, back off along the path,
+        # wait. A person who may not sidestep has only the first and the last.
+        s_cand = np.column_stack([ahead, ahead, ahead, crowd.s, crowd.s, retreat, crowd.s])
+        shift_cand = np.column_stack(
+            [back, right, left, right, left, crowd.shift, crowd.shift]
+        )
         rows = np.arange(len(crowd))
         xy = np.empty(s_cand.shape + (2,))
         for j in range(s_cand.shape[1]):
-            point, right = crowd.locate(s_cand[:, j])
-            xy[:, j] = point + shift_cand[:, j, None] * right
+            point, normal = crowd.locate(s_cand[:, j])
+            xy[:, j] = point + shift_cand[:, j, None] * normal
         gap = self.footprint.distance_to(self.pose, xy[..., 0], xy[..., 1])
         free = gap > crowd.radius[:, None] + 0.05
+        for i in np.flatnonzero(crowd.sidestep > 0):  # off their path, people avoid the walls
+            for j in range(s_cand.shape[1] - 1):
+                x, y = xy[i, j]
+                free[i, j] &= self.index.clearance(x, y, 1.0) > crowd.radius[i]
         free[:, -1] = True  # waiting is always possible
         way = np.full(len(crowd), np.inf)
         for look in np.linspace(0.5, crowd.LOOK, 4):
-            point, right = crowd.locate(crowd.s + look)
-            there = point + crowd.shift[:, None] * right
+            point, normal = crowd.locate(crowd.s + look)
+            there = point + crowd.shift[:, None] * normal
             way = np.minimum(way, self.footprint.distance_to(self.pose, *there.T))
         free[:, 0] &= way > crowd.radius + 0.3  # robot in the way: no drifting back
         pick = free.argmax(axis=1)
