@@ -250,9 +250,7 @@ class Simulator:
         # stepping right, or left, stand stepping right, or left, back off along the path,
         # wait. A person who may not sidestep has only the first and the last.
         s_cand = np.column_stack([ahead, ahead, ahead, crowd.s, crowd.s, retreat, crowd.s])
-        shift_cand = np.column_stack(
-            [back, right, left, right, left, crowd.shift, crowd.shift]
-        )
+        shift_cand = np.column_stack([back, right, left, right, left, crowd.shift, crowd.shift])
         rows = np.arange(len(crowd))
         xy = np.empty(s_cand.shape + (2,))
         for j in range(s_cand.shape[1]):
