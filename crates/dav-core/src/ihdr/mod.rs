@@ -449,7 +449,12 @@ impl Tree {
     }
 
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, Error> {
-        let tree: Tree = postcard::from_bytes(bytes).map_err(|e| Error::Format(e.to_string()))?;
+        let tree: Tree = postcard::from_bytes(bytes).map_err(|e| {
+            Error::Format(format!(
+                "not an IHDR tree of this version of Dav ({e}); trees saved before \
+                 prototypes had ids must be retrained"
+            ))
+        })?;
         tree.params.validate()?;
         Ok(tree)
     }
