@@ -165,6 +165,15 @@ def test_replay_and_teach_name_bad_input(tmp_path):
     result = runner.invoke(app, ["replay", str(junk), "--brain", str(tmp_path / "b.dav")])
     assert result.exit_code != 0 and "not an MCAP recording" in result.output
     assert not (tmp_path / "b.dav").exists()
+    import socket
+
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        port = str(busy.getsockname()[1])
+        result = runner.invoke(app, ["teach", "--port", port, "--folder", str(tmp_path / "t")])
+        assert result.exit_code != 0 and "choose another with --port" in result.output
+        assert not (tmp_path / "t").exists()  # nothing started, nothing written
     result = runner.invoke(app, ["teach", "--world", "no-such-world", "--seconds", "1"])
     assert result.exit_code != 0 and "no-such-world" in result.output
     bad = tmp_path / "bad.dav"

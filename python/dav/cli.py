@@ -202,7 +202,18 @@ def teach(
     from dav.teach.server import AUTOSAVE, serve
     from dav.teach.session import Session
 
+    import socket
+
     _world(world)
+    with socket.socket() as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as uvicorn does
+        try:
+            probe.bind((host, port))
+        except OSError as e:
+            raise typer.BadParameter(
+                f"cannot serve on {host}:{port} ({e.strerror}); choose another with --port",
+                param_hint="--port",
+            ) from None
     try:
         session = Session(world, brain=brain, folder=folder, teacher=teacher, seed=seed)
     except BrainFileError as e:
