@@ -198,11 +198,11 @@ def teach(
     ] = None,
 ) -> None:
     """Teach the robot in the browser: serves the teaching UI (Ctrl-C saves and stops)."""
+    import socket
+
     from dav.persist import BrainFileError
     from dav.teach.server import AUTOSAVE, serve
     from dav.teach.session import Session
-
-    import socket
 
     _world(world)
     with socket.socket() as probe:
