@@ -127,6 +127,14 @@ def test_recording_and_replay_give_the_same_tree(session, tmp_path):
     assert 0 < partial.samples < session.brain.samples
 
 
+def test_sessions_never_overwrite_each_others_recordings(session, tmp_path):
+    other = Session("msu-floor2", folder=tmp_path)
+    try:
+        assert other.recording != session.recording and other.recording.exists()
+    finally:
+        other.recorder.close()
+
+
 def test_a_saved_brain_comes_back_with_its_teaching_state(session, tmp_path):
     for i in range(200):
         session.cycle()

@@ -72,13 +72,16 @@ class Session:
         self.paused = False
         stamp = time.strftime("%Y%m%d-%H%M%S")
         self.recording = self.folder / f"session-{stamp}.mcap"
+        for k in range(1, 1000):  # never overwrite another session's recording
+            if not self.recording.exists():
+                break
+            self.recording = self.folder / f"session-{stamp}-{k}.mcap"
         self.recorder = Recorder(
             self.recording, {"world": self.world.name, "loop": str(int(loop is not None))}
         )
         self.imposed: tuple[np.ndarray, float] | None = None  # (action, until sim time)
         self.rewards = {"good": 0, "bad": 0}
         self.cycle_ms = 0.0
-        self.saved_at = None
         self.saved_samples = self.brain.samples
         self.last: Cycle | None = None
         self._start_episode()
@@ -140,7 +143,7 @@ class Session:
         if self.brain.samples:
             self.brain.save(target)
         self.recorder.flush()
-        self.saved_at, self.saved_samples = time.time(), self.brain.samples
+        self.saved_samples = self.brain.samples
         return target
 
     autosave = save
