@@ -108,6 +108,12 @@ class Hub:
             except (WebSocketDisconnect, RuntimeError):
                 self.leave(page)
 
+    def join(self, ws: WebSocket) -> int:
+        """Registers a page; returns its number."""
+        page = next(self._ids)
+        self.pages[page] = ws
+        return page
+
     def leave(self, page: int) -> None:
         self.pages.pop(page, None)
         if self.teacher == page:
@@ -144,8 +150,7 @@ def create_app(session: Session) -> Starlette:
 
     async def socket(ws: WebSocket):
         await ws.accept()
-        me = next(hub._ids)
-        hub.pages[me] = ws
+        me = hub.join(ws)
         await ws.send_text(json.dumps({"type": "scene", "page": me} | session.scene()))
         try:
             while True:
