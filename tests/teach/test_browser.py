@@ -91,6 +91,9 @@ def test_a_click_in_the_laser_view_teaches_the_robot(served, page):
     page.keyboard.press("g")
     page.wait_for_function("window.davState().rewards.good === 1", timeout=5000)
 
+    page.keyboard.press("f")  # the top-down view follows the robot
+    assert page.locator("#follow").is_checked()
+
     page.keyboard.press(" ")
     page.wait_for_function("window.davState().paused === true", timeout=5000)
     t = page.evaluate("window.davState().t")
