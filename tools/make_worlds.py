@@ -394,8 +394,7 @@ def corner_37x24() -> None:
 
 
 def crowd() -> None:
-    # Fig. 5.10: a 30 m x 3 m corridor with students walking both ways, who step aside to
-    # get past the robot.
+    # Fig. 5.10: a 30 m x 3 m corridor with people walking both ways.
     walls = [[[0, 0], [30, 0]], [[0, 3], [30, 3]], [[0, 0], [0, 3]], [[30, 0], [30, 3]]]
     people = []
     for i in range(8):
@@ -407,7 +406,6 @@ def crowd() -> None:
                 "speed": r(0.6 + 0.1 * (i % 4)),
                 "radius": 0.25,
                 "loop": True,
-                "sidestep": 0.5,
             }
         )
     write(

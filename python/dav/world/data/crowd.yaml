@@ -7,14 +7,14 @@ walls:
   - [[0, 0], [0, 3]]
   - [[30, 0], [30, 3]]
 people:
-  - {"path": [[28.0, 2.3], [2.0, 2.3]], "speed": 0.6, "radius": 0.25, "loop": true, "sidestep": 0.5}
-  - {"path": [[5.0, 0.7], [28.0, 0.7]], "speed": 0.7, "radius": 0.25, "loop": true, "sidestep": 0.5}
-  - {"path": [[22.0, 2.3], [2.0, 2.3]], "speed": 0.8, "radius": 0.25, "loop": true, "sidestep": 0.5}
-  - {"path": [[11.0, 0.7], [28.0, 0.7]], "speed": 0.9, "radius": 0.25, "loop": true, "sidestep": 0.5}
-  - {"path": [[16.0, 2.3], [2.0, 2.3]], "speed": 0.6, "radius": 0.25, "loop": true, "sidestep": 0.5}
-  - {"path": [[17.0, 0.7], [28.0, 0.7]], "speed": 0.7, "radius": 0.25, "loop": true, "sidestep": 0.5}
-  - {"path": [[10.0, 2.3], [2.0, 2.3]], "speed": 0.8, "radius": 0.25, "loop": true, "sidestep": 0.5}
-  - {"path": [[23.0, 0.7], [28.0, 0.7]], "speed": 0.9, "radius": 0.25, "loop": true, "sidestep": 0.5}
+  - {"path": [[28.0, 2.3], [2.0, 2.3]], "speed": 0.6, "radius": 0.25, "loop": true}
+  - {"path": [[5.0, 0.7], [28.0, 0.7]], "speed": 0.7, "radius": 0.25, "loop": true}
+  - {"path": [[22.0, 2.3], [2.0, 2.3]], "speed": 0.8, "radius": 0.25, "loop": true}
+  - {"path": [[11.0, 0.7], [28.0, 0.7]], "speed": 0.9, "radius": 0.25, "loop": true}
+  - {"path": [[16.0, 2.3], [2.0, 2.3]], "speed": 0.6, "radius": 0.25, "loop": true}
+  - {"path": [[17.0, 0.7], [28.0, 0.7]], "speed": 0.7, "radius": 0.25, "loop": true}
+  - {"path": [[10.0, 2.3], [2.0, 2.3]], "speed": 0.8, "radius": 0.25, "loop": true}
+  - {"path": [[23.0, 0.7], [28.0, 0.7]], "speed": 0.9, "radius": 0.25, "loop": true}
 start: [1.0, 1.5, 0.0]
 goals:
   end: [29.0, 1.5]
