@@ -1,1 +1,2 @@
-"""Navigation learned from a teacher (thesis chapter 5): attention, context, planning."""
+"""Navigation learned from a teacher (thesis chapters 4-5): attention, context, planning,
+localisation, the learned navigator and its on-line loop, routes to follow."""

@@ -1,1 +1,2 @@
-"""Teachers: the scripted oracle (and, later, the person in the browser)."""
+"""Teachers and teaching: the scripted oracle, the teaching session with its web UI, and the
+recordings of sessions."""

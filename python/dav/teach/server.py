@@ -129,7 +129,7 @@ class Hub:
                 self.session.cycle()
             await self.broadcast()
             if loop.time() - saved >= AUTOSAVE:
-                self.session.autosave()
+                self.session.save()
                 saved = loop.time()
             deadline += CYCLE
             delay = deadline - loop.time()

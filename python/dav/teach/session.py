@@ -3,9 +3,9 @@
 The robot performs from its brain every mental cycle; a person's imposed action (a click on
 the arc of eq. 5.14) or, when it is switched on, the scripted teacher's correction trains the
 brain and is executed (thesis 4.2, Fig. 4.3); rewards reach the value system. Every sample and
-reward is recorded (:mod:`dav.teach.recording`); the brain is saved atomically on
-:meth:`Session.autosave`. The web server (:mod:`dav.teach.server`) calls :meth:`Session.cycle`
-at 10 Hz and shows :meth:`Session.snapshot`.
+reward is recorded (:mod:`dav.teach.recording`); the brain is saved atomically by
+:meth:`Session.save`. The web server (:mod:`dav.teach.server`) calls :meth:`Session.cycle` at
+10 Hz, shows :meth:`Session.snapshot` and saves every 30 s.
 """
 
 from __future__ import annotations
@@ -145,8 +145,6 @@ class Session:
         self.recorder.flush()
         self.saved_samples = self.brain.samples
         return target
-
-    autosave = save
 
     def load(self, path: str | os.PathLike[str]) -> None:
         """Replaces the brain by a saved one; a bad file leaves the current brain in place."""
