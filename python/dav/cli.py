@@ -196,6 +196,9 @@ def teach(
     seconds: Annotated[
         float | None, typer.Option(help="Stop after this many seconds (scripts, CI).")
     ] = None,
+    open_page: Annotated[
+        bool, typer.Option("--open", help="Open the page in the default web browser.")
+    ] = False,
 ) -> None:
     """Teach the robot in the browser: serves the teaching UI (Ctrl-C saves and stops)."""
     import socket
@@ -223,6 +226,11 @@ def teach(
         f"brain: {session.save_to} (autosaved every {AUTOSAVE:.0f} s and on Ctrl-C); "
         f"recording: {session.recording}"
     )
+    if open_page:
+        import threading
+        import webbrowser
+
+        threading.Timer(1.0, webbrowser.open, [f"http://{host}:{port}"]).start()
     serve(session, host=host, port=port, seconds=seconds)
     typer.echo(f"saved {session.save_to}: {session.brain.samples} samples learned")
 
