@@ -52,6 +52,8 @@ bench: $(BUILT)
 	$(PY) bench/planner.py
 	$(PY) bench/navigator.py
 	$(PY) bench/teach.py
+	$(PY) bench/attention_capacity.py
+	$(PY) bench/wall_following_settings.py
 
 clean:
 	rm -rf $(VENV) target results

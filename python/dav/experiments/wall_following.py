@@ -86,10 +86,11 @@ class QuotaTeacher:
         return lesson
 
 
-def teach(world, seconds: float, quotas: dict[str, int], seed: int):
-    """Step 1: returns the brain, the samples (z, velocity, action), their bins and the run."""
+def teach(world, seconds: float, quotas: dict[str, int], seed: int, brain: Brain | None = None):
+    """Step 1: returns the brain (default: ``Brain.for_teaching(loop=True)``), the samples
+    (z, velocity, action), their bins and the run."""
     sim = Simulator(world, seed=seed)
-    brain = Brain.for_teaching(loop=True)
+    brain = brain if brain is not None else Brain.for_teaching(loop=True)
     corners = {k: np.asarray(v) for k, v in world.goals.items() if k.startswith("corner")}
     teacher = QuotaTeacher(sim, corners, quotas)
     route = Route(world.meta["loop"])
