@@ -92,9 +92,10 @@ class Hub:
             return {"type": "error", "message": f"{kind}: {e}"}
         return None
 
-    def state(self, page: int) -> str:
+    def state(self, page: int, snapshot: dict | None = None) -> str:
+        """The state message for one page (``snapshot``: the session's, if already taken)."""
         teaching = "you" if self.teacher == page else ("other" if self.teacher else "nobody")
-        snap = self.session.snapshot() | {
+        snap = (snapshot or self.session.snapshot()) | {
             "type": "state",
             "teaching": teaching,
             "speed": self.speed,
@@ -102,9 +103,12 @@ class Hub:
         return json.dumps(snap, separators=(",", ":"))
 
     async def broadcast(self) -> None:
+        if not self.pages:
+            return
+        snapshot = self.session.snapshot()  # once per cycle, however many pages watch
         for page, ws in list(self.pages.items()):
             try:
-                await ws.send_text(self.state(page))
+                await ws.send_text(self.state(page, snapshot))
             except (WebSocketDisconnect, RuntimeError):
                 self.leave(page)
 

@@ -96,14 +96,10 @@ class Crowd:
         self.sidestep = np.array([p.sidestep for p in people])
         self.s = np.zeros(n)
         self.shift = np.zeros(n)
-        self.xy = self.positions()
+        self.xy = self.locate()[0]
 
     def __len__(self) -> int:
         return len(self.s)
-
-    def positions(self, s: np.ndarray | None = None) -> np.ndarray:
-        """(n, 2) points of the paths at arc lengths s (default: the current ones)."""
-        return self.locate(s)[0]
 
     def locate(self, s: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(points, unit right-hand normals) of the paths at arc lengths s."""
@@ -240,17 +236,20 @@ class Simulator:
         crowd = self.crowd
         if not len(crowd):
             return
-        step = crowd.LATERAL * dt
-        right = np.minimum(crowd.shift + step, crowd.sidestep)
-        left = np.maximum(crowd.shift - step, -crowd.sidestep)
-        back = crowd.shift - np.sign(crowd.shift) * np.minimum(np.abs(crowd.shift), 0.5 * step)
         ahead = crowd.s + crowd.speed * dt
-        retreat = np.where(crowd.sidestep > 0, crowd.s - crowd.speed * dt, crowd.s)
-        # Candidates in order of preference: walk on (drifting back to the path), walk on
-        # stepping right, or left, stand stepping right, or left, back off along the path,
-        # wait. A person who may not sidestep has only the first and the last.
-        s_cand = np.column_stack([ahead, ahead, ahead, crowd.s, crowd.s, retreat, crowd.s])
-        shift_cand = np.column_stack([back, right, left, right, left, crowd.shift, crowd.shift])
+        if (crowd.sidestep > 0).any():
+            step = crowd.LATERAL * dt
+            right = np.minimum(crowd.shift + step, crowd.sidestep)
+            left = np.maximum(crowd.shift - step, -crowd.sidestep)
+            back = crowd.shift - np.sign(crowd.shift) * np.minimum(np.abs(crowd.shift), step / 2)
+            retreat = np.where(crowd.sidestep > 0, crowd.s - crowd.speed * dt, crowd.s)
+            # In order of preference: walk on (drifting back to the path), walk on stepping
+            # right, or left, stand stepping right, or left, back off along the path, wait.
+            s_cand = np.column_stack([ahead, ahead, ahead, crowd.s, crowd.s, retreat, crowd.s])
+            shift_cand = np.column_stack([back, right, left, right, left, crowd.shift, crowd.shift])
+        else:  # nobody sidesteps: walk on or wait
+            s_cand = np.column_stack([ahead, crowd.s])
+            shift_cand = np.column_stack([crowd.shift, crowd.shift])
         rows = np.arange(len(crowd))
         xy = np.empty(s_cand.shape + (2,))
         for j in range(s_cand.shape[1]):
@@ -258,17 +257,18 @@ class Simulator:
             xy[:, j] = point + shift_cand[:, j, None] * normal
         gap = self.footprint.distance_to(self.pose, xy[..., 0], xy[..., 1])
         free = gap > crowd.radius[:, None] + 0.05
-        for i in np.flatnonzero(crowd.sidestep > 0):  # off their path, people avoid the walls
-            for j in range(s_cand.shape[1] - 1):
-                x, y = xy[i, j]
-                free[i, j] &= self.index.clearance(x, y, 1.0) > crowd.radius[i]
         free[:, -1] = True  # waiting is always possible
-        way = np.full(len(crowd), np.inf)
-        for look in np.linspace(0.5, crowd.LOOK, 4):
-            point, normal = crowd.locate(crowd.s + look)
-            there = point + crowd.shift[:, None] * normal
-            way = np.minimum(way, self.footprint.distance_to(self.pose, *there.T))
-        free[:, 0] &= way > crowd.radius + 0.3  # robot in the way: no drifting back
+        sidesteppers = np.flatnonzero(crowd.sidestep > 0)
+        for i in sidesteppers:  # off their path, people avoid the walls
+            for j in range(s_cand.shape[1] - 1):
+                free[i, j] &= self.index.clearance(*xy[i, j], 1.0) > crowd.radius[i]
+        if len(sidesteppers):
+            way = np.full(len(crowd), np.inf)
+            for look in np.linspace(0.5, crowd.LOOK, 4):
+                point, normal = crowd.locate(crowd.s + look)
+                there = point + crowd.shift[:, None] * normal
+                way = np.minimum(way, self.footprint.distance_to(self.pose, *there.T))
+            free[:, 0] &= way > crowd.radius + 0.3  # robot in the way: no drifting back
         pick = free.argmax(axis=1)
         crowd.s, crowd.shift = s_cand[rows, pick], shift_cand[rows, pick]
         crowd.xy = xy[rows, pick]
