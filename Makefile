@@ -53,6 +53,7 @@ bench: $(BUILT)
 	$(PY) bench/navigator.py
 	$(PY) bench/teach.py
 	$(PY) bench/attention_capacity.py
+	$(PY) bench/teacher_noise.py
 	$(PY) bench/wall_following_settings.py
 
 clean:
