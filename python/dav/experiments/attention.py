@@ -184,7 +184,7 @@ def run(ctx: Context) -> Report:
             bar.advance(task)
         world = load_world("corridor-obstacles")
         starts = free_starts(world, runs, ctx.rng(7))
-        success = {}
+        success, survival = {}, {}
         for name in brains:
             task = bar.add_task(f"{runs} runs of {seconds:.0f} s, {name}", total=runs)
             jobs = [(paths[name], s, ctx.seed * 1000 + i, seconds) for i, s in enumerate(starts)]
@@ -193,6 +193,7 @@ def run(ctx: Context) -> Report:
                 outcomes.append(outcome)
                 bar.advance(task)
             success[name] = float(np.mean([ok for ok, _, _ in outcomes]))
+            survival[name] = float(np.mean([time for _, _, time in outcomes]))
     actions = log["action"]
     constant = np.mean(np.abs(actions - actions.mean(axis=0)), axis=0)
     metrics = {
@@ -205,6 +206,8 @@ def run(ctx: Context) -> Report:
         "loo_error_v_no_attention": float(loo["no_attention"][0]),
         "success_attention": success["attention"],
         "success_no_attention": success["no_attention"],
+        "survival_attention": survival["attention"],
+        "survival_no_attention": survival["no_attention"],
         "runs": runs,
     }
     long_run = 600.0 if not ctx.quick else 120.0
@@ -233,5 +236,6 @@ def run(ctx: Context) -> Report:
     notes = {
         "loo_error_omega_attention": "thesis: heading error on [0, pi] (Table 5.2)",
         "success_attention": "3 minutes without a collision (Table 5.3)",
+        "survival_attention": "mean seconds to the first collision (the run's length if none)",
     }
     return Report(metrics=metrics, thesis=thesis, notes=notes, plots=plots)
