@@ -30,12 +30,14 @@ from dav.world import load_world  # noqa: E402
 from dav.world.sim import Simulator  # noqa: E402
 
 
-def wander(brain: Brain | None, world, starts, controller=None) -> str:
+def wander(world, starts, **episode) -> str:
+    """Success and mean survival of 3-minute runs from ``starts`` (``episode``: a brain or a
+    controller, as :func:`drive` takes them)."""
     runs = []
     for i, pose in enumerate(starts):
         sim = Simulator(world, seed=i)
         sim.reset(pose)
-        runs.append(drive(sim, brain, controller=controller, seconds=180.0))
+        runs.append(drive(sim, seconds=180.0, **episode))
     success = np.mean([r.success for r in runs])
     return f"success {success:.2f}, mean survival {np.mean([r.time for r in runs]):.0f} s"
 
@@ -45,7 +47,7 @@ def main() -> None:
     world = load_world("corridor-obstacles")
     tests = at.free_starts(world, 20, ctx.rng(7))
     visits = at.free_starts(world, 10, ctx.rng(3))
-    rows = {"scripted teacher": wander(None, world, tests, controller=at.TEACHER)}
+    rows = {"scripted teacher": wander(world, tests, brain=None, controller=at.TEACHER)}
     for q in (4, 8, 12, 16):
         brain = Brain(tree=IHDRRegressor(n_f=32, leaf_model="nn", q=q), attention=at.THRESHOLD)
         for i, pose in enumerate(visits):
@@ -53,11 +55,11 @@ def main() -> None:
             sim.reset(pose)
             drive(sim, brain, seconds=120.0, teacher=at.TEACHER, stop_on_collision=False)
         key = f"q = {q}, taught in corridor-obstacles ({brain.samples} samples)"
-        rows[key] = wander(brain, world, tests)
+        rows[key] = wander(world, tests, brain=brain)
         print(key, rows[key], flush=True)
     brain = Brain(tree=IHDRRegressor(n_f=32, leaf_model="nn", q=8), attention=at.THRESHOLD)
     at.teach([brain], ctx, 2000)
-    rows["q = 8, taught on scenarios-16 (2,000 samples)"] = wander(brain, world, tests)
+    rows["q = 8, taught on scenarios-16 (2,000 samples)"] = wander(world, tests, brain=brain)
     report(rows, "attention experiment: tree capacity and scenes", ctx.out / "attention.json")
 
 

@@ -26,13 +26,12 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 from _report import report  # noqa: E402
+from attention_capacity import wander  # noqa: E402
 
 from dav.experiments import attention as at  # noqa: E402
 from dav.experiments.runner import Context  # noqa: E402
-from dav.nav.drive import drive  # noqa: E402
 from dav.teach.oracle import Oracle  # noqa: E402
 from dav.world import load_world  # noqa: E402
-from dav.world.sim import Simulator  # noqa: E402
 
 
 @dataclass
@@ -65,16 +64,6 @@ class Perturbed:
         if self.late:
             a, self.last = (a if self.last is None else self.last), a
         return a
-
-
-def wander(world, starts, **episode) -> str:
-    runs = []
-    for i, pose in enumerate(starts):
-        sim = Simulator(world, seed=i)
-        sim.reset(pose)
-        runs.append(drive(sim, seconds=180.0, **episode))
-    success = np.mean([r.success for r in runs])
-    return f"success {success:.2f}, mean survival {np.mean([r.time for r in runs]):.0f} s"
 
 
 def main() -> None:
