@@ -76,7 +76,6 @@ def test_experiment_attention_quick(tmp_path):
     for tree in ("attention", "no_attention"):
         assert m[f"loo_error_omega_{tree}"] < m["loo_error_omega_constant"]
         assert m[f"loo_error_v_{tree}"] < m["loo_error_v_constant"]
-    for tree in ("attention", "no_attention"):
         # A run that succeeds lasts all 60 s: the mean survival is at least success * 60.
         assert 60.0 * m[f"success_{tree}"] - 1e-6 <= m[f"survival_{tree}"] <= 60.0 + 1e-6
     from dav.nav.navigator import Brain
