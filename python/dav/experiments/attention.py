@@ -1,9 +1,10 @@
 """Experiment ``attention``: attention makes the learned navigator generalise (thesis 5.5.1).
 
 Two IHDR trees learn at once from the same teacher on the 16 scenes of ``scenarios-16``: one
-sees the post-attentional scan (eqs. 5.3-5.5), the other the raw scan. The teacher imposes every
-action (each sample is labelled, as in the thesis) while driving from each scene's start
-towards its goal along the planner's heading. Then: a 10-bin leave-one-out error of each tree's
+sees the post-attentional scan (eqs. 5.3-5.5), the other the raw scan. The attentive tree
+drives from each scene's start towards its goal and the teacher, steering along the planner's
+heading, imposes an action whenever the tree's is wrong: each sample is an imposed, labelled
+action, as in the thesis. Then: a 10-bin leave-one-out error of each tree's
 outputs (Table 5.2), and runs from random free starts in ``corridor-obstacles`` (a world never
 seen in training), a run succeeding after 3 minutes without a collision (Table 5.3), with a
 10-minute run plotted for each tree (Fig. 5.9). Both brains are saved in the output folder.
