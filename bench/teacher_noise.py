@@ -7,9 +7,10 @@ imitated well. The teacher drives ``corridor-obstacles`` from 20 random corridor
 minutes: as it is, with uniform noise of +-0.15 m/s and +-0.3 rad/s on every action it gives,
 and with its actions a cycle late; then a teacher that, boxed in, keeps turning the way it
 turns (and reverses only when the other way sweeps free and this one does not) instead of
-turning towards the more open side, which flips while it turns. Last, each teacher teaches an
+turning towards the more open side, which flips while it turns. Then each teacher teaches an
 attentive tree on ``scenarios-16`` as the experiment does (2,000 samples) and the tree wanders
-from 40 starts. About 6 minutes.
+from 40 starts. Last, the quick ``navigate`` and ``corner`` experiments with every teacher
+steady (the one that teaches their brains and the one they compare with). About 7 minutes.
 
     python bench/teacher_noise.py
 """
@@ -29,9 +30,12 @@ from _report import report  # noqa: E402
 from attention_capacity import wander  # noqa: E402
 
 from dav.experiments import attention as at  # noqa: E402
+from dav.experiments import corner, navigate  # noqa: E402
 from dav.experiments.runner import Context  # noqa: E402
 from dav.teach.oracle import Oracle  # noqa: E402
 from dav.world import load_world  # noqa: E402
+
+OPEN_SIDE = Oracle.spin  # the teacher's own choice, kept for when main() makes every one steady
 
 
 @dataclass
@@ -41,7 +45,7 @@ class SteadyOracle(Oracle):
 
     def spin(self, pts, ranges, bearings, velocity) -> np.ndarray:
         if abs(velocity[1]) <= 0.1:
-            return super().spin(pts, ranges, bearings, velocity)
+            return OPEN_SIDE(self, pts, ranges, bearings, velocity)
         ways = np.array([self.omega_max, -self.omega_max])
         way = 0 if velocity[1] > 0 else 1
         free, _ = self._clearance(pts, np.zeros(2), ways, velocity)
@@ -88,6 +92,16 @@ def main() -> None:
         key = f"attentive tree taught by the {name} on scenarios-16"
         rows[key] = wander(world, starts, brain=brain)
         print(key, rows[key], flush=True)
+    Oracle.spin = SteadyOracle.spin  # every teacher the experiments make is steady from here
+    for name, experiment in (("navigate", navigate), ("corner", corner)):
+        out = ctx.out / f"teacher-noise-{name}"
+        out.mkdir(parents=True, exist_ok=True)
+        m = experiment.run(Context(name, True, 0, out)).metrics
+        learned = {k: v for k, v in m.items() if k.startswith("learned_") and "_G" not in k}
+        rows[f"quick {name}, steady teachers"] = ", ".join(
+            f"{k}: {v:.2f}" for k, v in learned.items() if "pose_error" not in k
+        )
+        print(name, rows[f"quick {name}, steady teachers"], flush=True)
     report(rows, "the teacher under action errors", ctx.out / "teacher_noise.json")
 
 
