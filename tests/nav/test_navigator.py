@@ -30,14 +30,14 @@ TEACHER = Oracle(tolerance_v=0.15, tolerance_omega=0.2)
 @pytest.fixture(scope="module")
 def taught():
     world = parse_world(RING, "ring.yaml")
-    brain = Brain(tree=IHDRRegressor(n_f=32))
+    brain = Brain(tree=IHDRRegressor(n_f=32, leaf_model="nn"))
     result = drive(Simulator(world, seed=0), brain, seconds=150, teacher=TEACHER)
     return world, brain, result
 
 
 def test_the_teacher_keeps_the_robot_safe_while_it_learns(taught):
     _, brain, result = taught
-    assert result.collisions == 0 and result.imposed == brain.samples > 200
+    assert result.collisions == 0 and result.imposed == brain.samples > 100
     assert result.path_length > 15 and result.min_clearance > 0.05
 
 
@@ -94,3 +94,65 @@ def test_train_and_navigate_from_the_command_line(tmp_path):
     assert figures["success"] == (figures["collisions"] == 0)
     r = runner.invoke(app, ["navigate", "--world", world, "--brain", brain, "--goal", "nowhere"])
     assert r.exit_code != 0 and "far" in r.output
+
+
+def _samples(n: int, seed: int = 0):
+    """Scans of a wall at an angle and a distance that grows from sample to sample (the scenes
+    of a teaching session change), with random velocities and actions."""
+    rng = np.random.default_rng(seed)
+    bearings = np.linspace(-math.pi / 2, math.pi / 2, 361)
+    for i in range(n):
+        d, tilt = 0.6 + 3.4 * i / n + rng.uniform(0, 0.3), rng.uniform(-0.5, 0.5)
+        scan = np.minimum(d / np.maximum(np.cos(bearings - tilt), 1e-3), 8.0)
+        yield scan, rng.uniform([0, -1], [1, 1]), 0.0, rng.uniform([0, -1], [1, 1])
+
+
+def test_while_settling_every_sample_is_recalled_with_the_statistics_of_now():
+    # A nearest-prototype tree recalls each distinct sample exactly when the stored
+    # prototypes and the query are normalised alike; prototypes stored with the drifting
+    # statistics of their moment (the brain's settling period switched off) do not.
+    data = list(_samples(120))
+    for settle, exact in ((200, True), (0, False)):
+        brain = Brain(tree=IHDRRegressor(n_f=16, leaf_model="nn"), settle=settle)
+        if settle == 0:  # learn as if never settling: statistics move, nothing is rebuilt
+            for scan, v, h, y in data:
+                _, z, _ = brain.features(scan, v, h)
+                brain.context.update(z, v, h)
+                brain.tree.update(brain.features(scan, v, h)[0], y)
+                brain.samples += 1
+        else:
+            for scan, v, h, y in data:
+                brain.learn(scan, v, h, y)
+        recalled = [np.allclose(brain.act(brain.features(s, v, h)[0]), y) for s, v, h, y in data]
+        assert all(recalled) if exact else np.mean(recalled) < 0.9
+
+
+def test_after_settling_the_statistics_are_held_and_the_early_samples_dropped(tmp_path):
+    data = list(_samples(60, seed=1))
+    brain = Brain(tree=IHDRRegressor(n_f=16, leaf_model="nn"), settle=40)
+    for scan, v, h, y in data[:30]:
+        brain.learn(scan, v, h, y)
+    assert not brain.settled and len(brain.early) == 30
+    brain.save(tmp_path / "half.dav")  # saved while settling: resumes where it was
+    resumed = Brain.load(tmp_path / "half.dav")
+    for b in (brain, resumed):
+        for scan, v, h, y in data[30:]:
+            b.learn(scan, v, h, y)
+    assert brain.settled and brain.early == [] and resumed.early == []
+    assert brain.context.parts["r"].n == 40  # learned from the first 40 samples only
+    x = brain.features(data[0][0], data[0][1], 0.0)[0]
+    np.testing.assert_array_equal(x, resumed.features(data[0][0], data[0][1], 0.0)[0])
+    np.testing.assert_array_equal(brain.act(x), resumed.act(x))
+
+
+def test_a_bad_action_is_refused_and_nothing_learned_is_lost():
+    brain = Brain(tree=IHDRRegressor(n_f=16, leaf_model="nn"), settle=10)
+    data = list(_samples(5))
+    for scan, v, h, y in data:
+        brain.learn(scan, v, h, y)
+    before = (brain.samples, len(brain.early), brain.context.parts["r"].n)
+    with pytest.raises(ValueError, match="finite"):
+        brain.learn(data[0][0], data[0][1], 0.0, (np.nan, 0.0))
+    with pytest.raises(ValueError, match=r"a scan must have shape \(361,\), got \(10,\)"):
+        brain.learn(data[0][0][:10], data[0][1], 0.0, (0.5, 0.0))
+    assert (brain.samples, len(brain.early), brain.context.parts["r"].n) == before

@@ -64,7 +64,7 @@ def test_a_reward_reaches_the_value_system_and_changes_the_choice():
     for i in range(40):  # neighbouring contexts, two different actions
         z = z0 + rng.normal(0, 0.05, 361)
         brain.learn(z, (0.5, 0.0), 0.0, (0.8, 0.3) if i % 2 else (0.8, -0.3))
-    x = brain.context.vector(z0, (0.5, 0.0), 0.0)
+    x = brain.features(z0, (0.5, 0.0), 0.0)[0]
     action, primed = brain.decide(x)
     assert action == pytest.approx(brain.tree.predict_one(x))  # no reward: the tree's estimate
     brain.reward(-1.0)

@@ -87,8 +87,7 @@ def teach(
             )
             if lesson is not None:
                 for brain in brains:
-                    _, z, _ = brain.features(result.scan, velocity, heading)
-                    brain.learn(z, velocity, heading, lesson)
+                    brain.learn(result.scan, velocity, heading, lesson)
                 for key, value in zip(log, (result.scan, velocity, heading, lesson), strict=True):
                     log[key].append(np.asarray(value, dtype=np.float64))
                 action = lesson
@@ -125,8 +124,7 @@ def leave_one_out(log: dict, attention: float | None, bins: int = 10) -> np.ndar
         brain = new_brain(attention)
         train = np.setdiff1d(np.arange(n), held)
         for i in train:
-            _, z, _ = brain.features(log["scan"][i], log["velocity"][i], log["heading"][i])
-            brain.learn(z, log["velocity"][i], log["heading"][i], log["action"][i])
+            brain.learn(log["scan"][i], log["velocity"][i], log["heading"][i], log["action"][i])
         for i in held:
             x, _, _ = brain.features(log["scan"][i], log["velocity"][i], log["heading"][i])
             errors.append(np.abs(brain.act(x) - log["action"][i]))

@@ -99,21 +99,21 @@ def teach(world, seconds: float, quotas: dict[str, int], seed: int, brain: Brain
     while sim.time < seconds and not teacher.full:
         c = run.cycle()
         if c.source == "teacher":
-            samples.append((c.z, c.velocity, c.action))
+            samples.append((c.scan, c.velocity, c.action))
     return brain, samples, teacher.bins, run
 
 
 def fresh_brain(samples) -> Brain:
     brain = Brain.for_teaching(loop=True)
-    for z, v, a in samples:
-        brain.learn(z, v, 0.0, a)
+    for ranges, v, a in samples:
+        brain.learn(ranges, v, 0.0, a)
     return brain
 
 
 def errors(brain: Brain, samples) -> tuple[np.ndarray, np.ndarray]:
     """(true, predicted) actions of the samples, by the brain."""
     true = np.array([a for _, _, a in samples])
-    pred = np.array([brain.act(brain.context.vector(z, v, 0.0)) for z, v, _ in samples])
+    pred = np.array([brain.act(brain.features(r, v, 0.0)[0]) for r, v, _ in samples])
     return true, pred
 
 
@@ -127,8 +127,8 @@ def nmse(true: np.ndarray, pred: np.ndarray, population: np.ndarray | None = Non
     return {"nmse": mse, "nmse_variance": mse / spread}
 
 
-def label(world, brain: Brain, n: int, seed: int):
-    """Step 3: the teacher drives the loop; every cycle is a labelled sample (z, v, action)."""
+def label(world, n: int, seed: int):
+    """Step 3: the teacher drives the loop; every cycle is a labelled sample (scan, v, action)."""
     sim = Simulator(world, seed=seed)
     route = Route(world.meta["loop"])
     run = Episode(sim, None, controller=Oracle(), route=route)
@@ -136,9 +136,8 @@ def label(world, brain: Brain, n: int, seed: int):
     for _ in range(n):
         r = run.result
         velocity = (float(r.velocity[0]), float(r.velocity[2]))
-        _, z, _ = brain.features(r.scan, velocity, 0.0)
         c = run.cycle()
-        samples.append((z, velocity, c.action))
+        samples.append((r.scan, velocity, c.action))
     return samples
 
 
@@ -216,7 +215,7 @@ def run(ctx: Context) -> Report:
         metrics["loo_mean_error"] = float(loo_dist.mean())
 
         task = bar.add_task("labelled samples on msu-floor3", total=1)
-        labelled = label(floor3, brain, n_labelled, ctx.seed + 1)
+        labelled = label(floor3, n_labelled, ctx.seed + 1)
         t3, p3 = errors(brain, labelled)
         floor3_dist = np.linalg.norm(t3 - p3, axis=1)
         metrics["floor3_samples"] = len(labelled)

@@ -74,8 +74,14 @@ class Context:
     def vector(self, z, v, theta) -> np.ndarray:
         """x(t) of eq. 5.1 (length n_ranges + 3)."""
         got = self._split(z, v, theta)
+        return self.vectors(got["r"], got["v"], got["theta"])
+
+    def vectors(self, Z: np.ndarray, V: np.ndarray, theta: np.ndarray) -> np.ndarray:
+        """x of eq. 5.1 for rows of already validated parts (scans, velocities, headings)."""
+        parts = {"r": Z, "v": V, "theta": np.reshape(theta, np.shape(V)[:-1] + (1,))}
         return np.concatenate(
-            [self.weights[k] * (got[k] - p.mean) / p.scale for k, p in self.parts.items()]
+            [self.weights[k] * (parts[k] - p.mean) / p.scale for k, p in self.parts.items()],
+            axis=-1,
         )
 
     @property

@@ -56,6 +56,7 @@ class Cycle:
     heading: float  # the heading in the robot frame the context carried
     attention: np.ndarray | None  # the attention vector (brains only)
     z: np.ndarray | None  # the post-attentional scan of the context
+    scan: np.ndarray  # the raw scan the context was built from
     velocity: tuple[float, float]  # the context's (v, omega) before the action
     source: str  # who chose the action: "person", "teacher", "brain" or "controller"
     primed: list = field(default_factory=list, repr=False)  # primed contexts (with values)
@@ -155,6 +156,7 @@ class Episode:
             self.route.advance(result.pose)
         teach_heading, heading = self._heading(pose)
         velocity = (float(result.velocity[0]), float(result.velocity[2]))
+        scan = result.scan
         attention = z = None
         primed: list = []
         source = "brain"
@@ -175,7 +177,7 @@ class Episode:
             )
             source = "teacher" if lesson is not None else source
         if lesson is not None:
-            brain.learn(z, velocity, heading, lesson)
+            brain.learn(scan, velocity, heading, lesson)
             self.imposed += 1
             action = lesson
         if action is None:
@@ -193,7 +195,7 @@ class Episode:
             self.collisions += 1  # a collision is counted once, however long it lasts
         self._touching = result.collision
         self.reached = self.reached or self.at_goal
-        return Cycle(result, action, heading, attention, z, velocity, source, primed)
+        return Cycle(result, action, heading, attention, z, scan, velocity, source, primed)
 
     def summary(self) -> RunResult:
         success = (self.reached or self.at_goal) if self.goal is not None else self.collisions == 0

@@ -14,6 +14,7 @@ import os
 from dataclasses import dataclass, field
 
 import numpy as np
+from sklearn.base import clone
 
 from dav import __version__, persist
 from dav.learn import IHDRRegressor, PrimedContext
@@ -27,13 +28,27 @@ _KIND = "NavigatorBrain"
 @dataclass
 class Brain:
     """What a navigator learns and saves: the tree, the context statistics, the attention
-    threshold and the value system."""
+    threshold and the value system.
+
+    The context statistics (the means and scatters of eq. 5.1, and r-bar of eq. 5.3) are
+    estimated over the first ``settle`` samples and then held. A prototype is a context
+    normalised by the statistics of the moment it was stored, so statistics that kept moving
+    would carry every stored prototype away from the contexts it stands for: measured over
+    2,000 samples of ``scenarios-16``, the drift of an early prototype was two to five times
+    the distance between neighbouring prototypes, and a tree that learned that way drove
+    23 s on average in ``corridor-obstacles`` against 75 s for one that settles (the README's
+    attention section). While they settle, the brain keeps its samples and rebuilds its tree
+    from them with every new sample (a few milliseconds), so it performs while it learns from
+    the first sample on.
+    """
 
     tree: IHDRRegressor = field(default_factory=IHDRRegressor)
     context: Context = field(default_factory=Context)
     attention: float | None = 2.0  # T of eq. 5.5 (metres); None feeds the raw scan
     samples: int = 0
     values: ValueSystem = field(default_factory=ValueSystem)
+    settle: int = 300  # samples over which the context statistics are estimated
+    early: list = field(default_factory=list, repr=False)  # (ranges, a, v, theta, y) till settled
 
     @classmethod
     def for_teaching(cls, loop: bool = False) -> Brain:
@@ -56,6 +71,9 @@ class Brain:
         """(x, z, a): the context vector, the post-attentional scan and the attention vector.
         ``velocity`` is (v, omega); ``heading`` the planned heading in the robot frame."""
         ranges = np.asarray(ranges, dtype=np.float64)
+        expected = self.context.range_mean.shape
+        if ranges.shape != expected:
+            raise ValueError(f"a scan must have shape {expected}, got {ranges.shape}")
         if self.attention is None:
             z, a = ranges, np.ones(len(ranges), dtype=np.int8)
         else:
@@ -84,15 +102,43 @@ class Brain:
         """A reward (good > 0, bad < 0) for what the robot did last (thesis 3.5.5)."""
         self.values.reward(r)
 
-    def learn(self, z: np.ndarray, velocity, heading: float, action) -> None:
-        """AddPattern with an imposed action; the context statistics learn the sample first.
-        The value of the prototype that now holds the imposed action starts afresh."""
-        self.context.update(z, np.asarray(velocity, dtype=np.float64), heading)
-        x = self.context.vector(z, np.asarray(velocity, dtype=np.float64), heading)
-        self.tree.update(x, np.asarray(action, dtype=np.float64))
+    @property
+    def settled(self) -> bool:
+        """Whether the context statistics are held (``settle`` samples were learned)."""
+        return self.samples >= self.settle
+
+    def learn(self, ranges: np.ndarray, velocity, heading: float, action) -> None:
+        """AddPattern with an imposed action for the raw scan ``ranges``. Until the brain has
+        settled, the context statistics learn the sample first and the tree is rebuilt from
+        every sample so far. The value of the prototype that now holds the imposed action
+        starts afresh."""
+        ranges = np.asarray(ranges, dtype=np.float64)
+        velocity = np.asarray(velocity, dtype=np.float64)
+        action = np.asarray(action, dtype=np.float64)
+        x, z, a = self.features(ranges, velocity, heading)
+        if np.shape(action) != (2,) or not np.isfinite(action).all():
+            raise ValueError(f"an action is a finite (v, omega), got {action!r}")
+        if self.settled:
+            self.tree.update(x, action)
+        else:
+            self.context.update(z, velocity, heading)
+            self.early.append((ranges, a, velocity, float(heading), action))
+            x = self._rebuild()
         self.samples += 1
         if self.values.q:
             self.values.forget(self.tree.retrieve(x, 1)[0].id)
+
+    def _rebuild(self) -> np.ndarray:
+        """A new tree from the samples kept while settling, with the statistics of now; returns
+        the newest sample's context. The attention vectors do not depend on the statistics
+        (eq. 5.5), only the means that fill the unattended readings do (eq. 5.3)."""
+        R, A, V, H, Y = (np.array(column) for column in zip(*self.early, strict=True))
+        Z = np.where(A == 1, R, self.context.range_mean) if self.attention is not None else R
+        X = self.context.vectors(Z, V, H)
+        self.tree = clone(self.tree).fit(X, Y)
+        if len(self.early) >= self.settle:
+            self.early = []
+        return X[-1]
 
     def ranges_of(self, x: np.ndarray) -> np.ndarray:
         """The range image (metres) of a context vector: eq. 5.1 undone for its scan part."""
@@ -119,6 +165,10 @@ class Brain:
             "samples": self.samples,
             "values": self.values.to_meta(),
             "weights": self.context.weights,
+            "settle": self.settle,
+            "early": [
+                [r.tolist(), a.tolist(), v.tolist(), h, y.tolist()] for r, a, v, h, y in self.early
+            ],
         }
         persist.save(path, _KIND, meta, payload)
 
@@ -132,7 +182,19 @@ class Brain:
             part = context.parts[k]
             part.mean, part.trace, part.n = np.array(p["mean"]), float(p["trace"]), int(p["n"])
         values = ValueSystem.from_meta(meta["values"]) if "values" in meta else ValueSystem()
-        return cls(tree, context, meta["attention"], int(meta["samples"]), values)
+        early = [
+            (np.array(r), np.array(a, dtype=np.int8), np.array(v), float(h), np.array(y))
+            for r, a, v, h, y in meta.get("early", [])
+        ]
+        return cls(
+            tree,
+            context,
+            meta["attention"],
+            int(meta["samples"]),
+            values,
+            meta.get("settle", 0),
+            early,
+        )
 
 
 def relative(angle: float, yaw: float) -> float:

@@ -2,11 +2,14 @@
 
 An MCAP file (the log format of Foxglove and ROS 2) with JSON messages on two channels:
 
-* ``/dav/sample``: an imposed action the brain learned: ``t`` (simulated seconds), ``z`` (the
-  post-attentional range image, metres), ``velocity`` (v, omega), ``heading`` (rad, robot
-  frame, as the context carried it), ``action`` (v, omega) and ``source`` (person | teacher);
-* ``/dav/reward``: a reward the value system received: ``t``, ``r`` and the same ``z``,
+* ``/dav/sample``: an imposed action the brain learned: ``t`` (simulated seconds), ``ranges``
+  (the raw laser scan, metres), ``velocity`` (v, omega), ``heading`` (rad, robot frame, as the
+  context carried it), ``action`` (v, omega) and ``source`` (person | teacher);
+* ``/dav/reward``: a reward the value system received: ``t``, ``r`` and the same ``ranges``,
   ``velocity``, ``heading`` of the context it was given in.
+
+The raw scan is kept, not the post-attentional one, so that a recording can teach a brain
+with any attention threshold.
 
 Messages are written unchunked and flushed at every autosave, so a crash leaves a file whose
 complete records :func:`read` still returns. Replaying the samples in order into a fresh
@@ -33,8 +36,8 @@ from dav.nav.navigator import Brain
 SAMPLE, REWARD = "/dav/sample", "/dav/reward"
 _MAGIC = b"\x89MCAP0\r\n"
 _SCHEMAS = {
-    SAMPLE: ["t", "z", "velocity", "heading", "action", "source"],
-    REWARD: ["t", "r", "z", "velocity", "heading"],
+    SAMPLE: ["t", "ranges", "velocity", "heading", "action", "source"],
+    REWARD: ["t", "r", "ranges", "velocity", "heading"],
 }
 
 
@@ -67,19 +70,20 @@ class Recorder:
         self.counts[topic] += 1
 
     @staticmethod
-    def _context(z, velocity, heading) -> dict:
+    def _context(ranges, velocity, heading) -> dict:
         return {
-            "z": np.asarray(z, dtype=np.float64).tolist(),  # exact: json writes repr
+            "ranges": np.asarray(ranges, dtype=np.float64).tolist(),  # exact: json writes repr
             "velocity": [float(v) for v in velocity],
             "heading": float(heading),
         }
 
-    def sample(self, t, z, velocity, heading, action, source: str) -> None:
-        data = {"t": float(t)} | self._context(z, velocity, heading)
+    def sample(self, t, ranges, velocity, heading, action, source: str) -> None:
+        data = {"t": float(t)} | self._context(ranges, velocity, heading)
         self._write(SAMPLE, t, data | {"action": [float(a) for a in action], "source": source})
 
-    def reward(self, t, r, z, velocity, heading) -> None:
-        self._write(REWARD, t, {"t": float(t), "r": float(r)} | self._context(z, velocity, heading))
+    def reward(self, t, r, ranges, velocity, heading) -> None:
+        context = self._context(ranges, velocity, heading)
+        self._write(REWARD, t, {"t": float(t), "r": float(r)} | context)
 
     def flush(self) -> None:
         self._file.flush()
@@ -128,12 +132,12 @@ def replay(path: str | os.PathLike[str], brain: Brain | None = None) -> Brain:
     n = 0
     for event in read(path):
         d = event.data
-        z, v, heading = np.asarray(d["z"]), d["velocity"], d["heading"]
+        ranges, v, heading = np.asarray(d["ranges"]), d["velocity"], d["heading"]
         if event.topic == SAMPLE:
-            brain.learn(z, v, heading, d["action"])
+            brain.learn(ranges, v, heading, d["action"])
             n += 1
         elif brain.samples:
-            brain.decide(brain.context.vector(z, v, heading))
+            brain.decide(brain.features(ranges, v, heading)[0])
             brain.reward(d["r"])
     if n == 0:
         raise ValueError(f"{path} holds no samples to learn from")

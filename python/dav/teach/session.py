@@ -124,7 +124,7 @@ class Session:
             raise ValueError("nothing has been learned yet: a reward has no context to reach")
         self.brain.reward(r)
         c = self.last
-        self.recorder.reward(self.sim.time, r, c.z, c.velocity, c.heading)
+        self.recorder.reward(self.sim.time, r, c.scan, c.velocity, c.heading)
         self.rewards["good" if r > 0 else "bad"] += 1
 
     def set_teacher(self, on: bool) -> None:
@@ -170,7 +170,7 @@ class Session:
                 self.imposed = None
         c = self.episode.cycle(imposed)
         if c.source in ("person", "teacher"):
-            self.recorder.sample(self.sim.time, c.z, c.velocity, c.heading, c.action, c.source)
+            self.recorder.sample(self.sim.time, c.scan, c.velocity, c.heading, c.action, c.source)
         self.last = c
         ms = 1e3 * (time.perf_counter() - t0)
         self.cycle_ms = ms if self.cycle_ms == 0 else 0.9 * self.cycle_ms + 0.1 * ms

@@ -96,30 +96,21 @@ impl Prototypes {
         self.id.push(id);
     }
 
-    /// Squared distance of prototype i to a query: in the subspace where there is one, in the
-    /// input space at the root.
+    /// Squared distance of prototype i to a query, in the input space (eq. A.5).
     #[inline]
-    pub fn dist2_to(&self, i: usize, x: &[f64], u: &[f64]) -> f64 {
-        if self.dim_u > 0 {
-            dist2(self.u(i), u)
-        } else {
-            dist2(self.x(i), x)
-        }
+    pub fn dist2_to(&self, i: usize, x: &[f64]) -> f64 {
+        dist2(self.x(i), x)
     }
 
-    /// (index, squared distance) of the nearest prototype.
-    pub fn nearest(&self, x: &[f64], u: &[f64]) -> Option<(usize, f64)> {
+    /// (index, squared distance) of the prototype nearest to x in the input space (eq. A.5:
+    /// m = argmin |x_i - x|).
+    pub fn nearest(&self, x: &[f64]) -> Option<(usize, f64)> {
         let mut best: Option<(usize, f64)> = None;
-        let mut keep = |i: usize, d2: f64| {
+        for_each_dist2(&self.x, x, |i, d2| {
             if best.is_none_or(|b| d2 < b.1) {
                 best = Some((i, d2));
             }
-        };
-        if self.dim_u > 0 {
-            for_each_dist2(&self.u, u, &mut keep);
-        } else {
-            for_each_dist2(&self.x, x, &mut keep);
-        }
+        });
         best
     }
 
@@ -153,8 +144,8 @@ impl Prototypes {
     }
 
     /// Eq. A.5: the output of the nearest prototype.
-    pub fn predict_nearest(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
-        if let Some((m, _)) = self.nearest(x, u) {
+    pub fn predict_nearest(&self, x: &[f64], out: &mut [f64]) {
+        if let Some((m, _)) = self.nearest(x) {
             out.copy_from_slice(self.y(m));
         }
     }
@@ -283,12 +274,13 @@ mod tests {
     }
 
     #[test]
-    fn nearest_uses_the_subspace_when_there_is_one() {
+    fn nearest_is_measured_in_the_input_space_not_the_subspace() {
+        // Eq. A.5: the second prototype is nearer in the subspace, the first in the input.
         let mut p = Prototypes::new(2, 1, 1);
         p.push(&[0.0, 0.0], &[1.0], &[5.0], 1, 0);
         p.push(&[9.0, 9.0], &[2.0], &[0.0], 1, 1);
         let mut out = [0.0];
-        p.predict_nearest(&[0.0, 0.0], &[0.1], &mut out);
-        assert_eq!(out[0], 2.0);
+        p.predict_nearest(&[0.5, 0.0], &mut out);
+        assert_eq!(out[0], 1.0);
     }
 }

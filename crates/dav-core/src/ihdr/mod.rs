@@ -18,8 +18,12 @@
 //! * Incremental vector quantisation (thesis 4.3.1) merges a sample into its nearest prototype
 //!   when closer than `vq_radius * sigma_x`; leaves answer with an affine, ridge-regularised
 //!   LWR (`Prototypes::predict_lwr`) and by nearest neighbour below N_q prototypes (the
-//!   printed "|P'_c| = N_q" of step 5 read as "<"). The root, having no parent subspace,
-//!   answers by nearest neighbour in the input space until it spawns.
+//!   printed "|P'_c| = N_q" of step 5 read as "<").
+//! * Nearest prototypes (eq. A.5, the merge test, the primed contexts) are measured in the
+//!   input space, as A.5 prints it: in the parent's q - 1 dimensional subspace, contexts that
+//!   call for different actions fall together (a navigator taught 2,000 samples drove 18 s
+//!   before its first collision with subspace matching, 83 s with input-space matching). Only
+//!   the local regression (A.6) works in the subspace.
 
 mod leaf;
 mod params;
@@ -250,7 +254,7 @@ impl Tree {
             unreachable!()
         };
         let radius = p.vq_radius * scales.sigma_x;
-        match protos.nearest(x, &u) {
+        match protos.nearest(x) {
             Some((i, d2)) if d2 <= radius * radius => {
                 protos.merge(i, x, y, &u, &sched, p.replace_outputs)
             }
@@ -378,19 +382,17 @@ impl Tree {
         if !(lwr
             && Prototypes::predict_lwr(&self.neighbourhood(leaf, parent), &u, &p.lwr_fit(), out))
         {
-            protos.predict_nearest(x, &u, out);
+            protos.predict_nearest(x, out);
         }
     }
 
-    /// The k best-matching prototypes of the leaf x reaches, nearest first (eq. 3.2, R: L -> 2^P).
-    /// Distances are measured where the leaf measures them: in its parent's subspace, or in
-    /// the input space at the root.
+    /// The k best-matching prototypes of the leaf x reaches, nearest first (eq. 3.2, R: L -> 2^P),
+    /// by their distance to x in the input space (eq. A.5).
     pub fn retrieve(&self, x: &[f64], k: usize) -> Result<Vec<Primed>, Error> {
         self.check("x", x, self.dim_x)?;
-        let Reached { leaf, u, .. } = self.select_leaf(x);
-        let protos = self.leaf_protos(leaf);
+        let protos = self.leaf_protos(self.select_leaf(x).leaf);
         let mut order: Vec<(usize, f64)> = (0..protos.len())
-            .map(|i| (i, protos.dist2_to(i, x, &u)))
+            .map(|i| (i, protos.dist2_to(i, x)))
             .collect();
         order.sort_by(|a, b| a.1.total_cmp(&b.1));
         Ok(order
