@@ -21,9 +21,10 @@
 //!   printed "|P'_c| = N_q" of step 5 read as "<").
 //! * Nearest prototypes (eq. A.5, the merge test, the primed contexts) are measured in the
 //!   input space, as A.5 prints it: in the parent's q - 1 dimensional subspace, contexts that
-//!   call for different actions fall together (a navigator taught 2,000 samples drove 18 s
-//!   before its first collision with subspace matching, 83 s with input-space matching). Only
-//!   the local regression (A.6) works in the subspace.
+//!   call for different actions fall together (a navigator tree fitted on 2,000 taught samples,
+//!   its velocity part weighted 0.2, drove 46 s on average before its first collision with
+//!   subspace matching, 83 s with input-space matching). Only the local regression (A.6)
+//!   works in the subspace.
 
 mod leaf;
 mod params;
