@@ -19,6 +19,7 @@ import numpy as np
 from dav.experiments.parallel import map_runs
 from dav.experiments.runner import Context, Report
 from dav.learn import IHDRRegressor
+from dav.nav.context import Context as ContextVector
 from dav.nav.drive import drive
 from dav.nav.dwa import DynamicWindow
 from dav.nav.navigator import Brain, relative
@@ -31,14 +32,27 @@ from dav.world.grid import rasterise
 from dav.world.sim import Simulator
 
 THRESHOLD = 2.0  # T of eq. 5.5, metres (the thesis gives none)
-TEACHER = Oracle(tolerance_v=0.15, tolerance_omega=0.2)
+# Teaching obstacle avoidance, the teacher keeps 0.5 m between the robot and what it sees (the
+# oracle's default is 0.2 m): the thesis's trainers had to keep objects away from the laser's
+# blind spots beside the robot (5.6), and a tree's actions are never exactly the teacher's, so
+# the room the teacher leaves is the room the tree has to err in. Measured by `dav experiment
+# attention` (seed 0, eq. 5.1's weights): success 0.12 with a 0.2 m teacher, 0.91 with 0.5 m.
+TEACHER = Oracle(tolerance_v=0.15, tolerance_omega=0.2, margin=0.5)
+# Teaching goal-directed navigation, it keeps the default 0.2 m: goals lie near obstacles
+# (Fig. 5.11), and a brain taught with 0.5 m stalls short of them (navigate, seed 0: no goal).
+GOAL_TEACHER = Oracle(tolerance_v=0.15, tolerance_omega=0.2)
+VELOCITY_WEIGHT = 0.2  # of the context's velocity part (eq. 5.1 weighs every part alike)
 
 
 def new_brain(attention: float | None) -> Brain:
     """A navigation brain: nearest-prototype leaves, because a teacher's actions are
     multimodal (an obstacle can be passed on either side) and a local regression would average
-    the two ways into the obstacle; the thesis's retrieval likewise picks one primed context."""
-    return Brain(tree=IHDRRegressor(n_f=32, leaf_model="nn"), attention=attention)
+    the two ways into the obstacle; the thesis's retrieval likewise picks one primed context.
+    The velocity part of the context weighs 0.2: at eq. 5.1's weight of 1 the velocity counts
+    as much as the whole scan and the tree tends to go on doing what it does (attention
+    success 0.91 at 1, 0.96 at 0.2, seed 0), as on the wall-following loop."""
+    context = ContextVector(weights={"v": VELOCITY_WEIGHT})
+    return Brain(tree=IHDRRegressor(n_f=32, leaf_model="nn"), attention=attention, context=context)
 
 
 def teach(
@@ -98,12 +112,13 @@ def teach(
     return {k: np.array(v) for k, v in log.items()}
 
 
-def brain_with_headings(ctx: Context, bar, **teach_options) -> Brain:
+def brain_with_headings(ctx: Context, bar, teacher: Oracle = GOAL_TEACHER, **options) -> Brain:
     """A brain taught on scenarios-16 with goal headings in its context (thesis Example 3),
     as the goal-directed experiments use it: 2,000 samples, 600 with ``--quick``."""
     task = bar.add_task("teaching a brain on scenarios-16 with goal headings", total=1)
     brain = new_brain(THRESHOLD)
-    teach([brain], ctx, 600 if ctx.quick else 2000, give_heading=True, **teach_options)
+    samples = 600 if ctx.quick else 2000
+    teach([brain], ctx, samples, give_heading=True, teacher=teacher, **options)
     bar.advance(task)
     return brain
 
