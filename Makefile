@@ -52,8 +52,7 @@ bench: $(BUILT)
 	$(PY) bench/planner.py
 	$(PY) bench/navigator.py
 	$(PY) bench/teach.py
-	$(PY) bench/attention_capacity.py
-	$(PY) bench/teacher_noise.py
+	$(PY) bench/attention_levers.py
 	$(PY) bench/wall_following_settings.py
 
 clean:

@@ -77,20 +77,15 @@ class Oracle:
         safe = (free >= self.horizon) & (clear >= self.margin) & (self._v <= cap + 1e-9)
         moving = safe & (self._v > 0)
         if not moving.any():
-            return self.spin(pts, ranges, bearings, velocity)
+            # Boxed in (no arc forward is safe): turn on the spot towards the more open side.
+            left = float(ranges[bearings > 0].mean()) >= float(ranges[bearings < 0].mean())
+            return np.array([0.0, self.omega_max if left else -self.omega_max])
         turn_error = np.abs(
             np.remainder(heading - self._w * self.look_ahead + math.pi, 2 * math.pi) - math.pi
         )
         score = -0.5 * turn_error + self._v / self.v_max + 0.3 * clear
         best = int(np.argmax(np.where(moving, score, -np.inf)))
         return np.array([self._v[best], self._w[best]])
-
-    def spin(self, pts, ranges, bearings, velocity) -> np.ndarray:
-        """Boxed in (no arc forward is safe): turn on the spot towards the more open side.
-        ``pts`` are the scan's points, ``velocity`` the current (v, omega), for teachers that
-        choose otherwise (``bench/teacher_noise.py``)."""
-        left = float(ranges[bearings > 0].mean()) >= float(ranges[bearings < 0].mean())
-        return np.array([0.0, self.omega_max if left else -self.omega_max])
 
     def intervene(
         self,

@@ -1,0 +1,93 @@
+"""What makes the attention experiment's tree last: an ablation of the three choices behind it.
+
+The attentive tree is taught on ``scenarios-16`` as ``dav experiment attention`` teaches it
+(2,000 corrections) and then wanders from 40 random corridor starts in ``corridor-obstacles``
+for 3 minutes, once with every choice as the experiment makes it and once with each undone:
+
+* the brain's context statistics settle over its first 300 samples and are then held
+  (undone: they keep moving with every sample, and every stored prototype keeps the
+  normalisation of its moment, as a literal reading of eq. 5.1 with running estimates gives);
+* the teacher keeps 0.5 m from what it sees (undone: the oracle's default 0.2 m);
+* the velocity part of the context weighs 0.2 (undone: 1, eq. 5.1's equal weights).
+
+The scripted teacher itself drives the same starts as a reference. About 6 minutes.
+
+    python bench/attention_levers.py
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_var] = "1"
+
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+from _report import report  # noqa: E402
+
+from dav.experiments import attention as at  # noqa: E402
+from dav.experiments.runner import Context  # noqa: E402
+from dav.learn import IHDRRegressor  # noqa: E402
+from dav.nav.context import Context as ContextVector  # noqa: E402
+from dav.nav.drive import drive  # noqa: E402
+from dav.nav.navigator import Brain  # noqa: E402
+from dav.teach.oracle import Oracle  # noqa: E402
+from dav.world import load_world  # noqa: E402
+from dav.world.sim import Simulator  # noqa: E402
+
+
+class DriftingBrain(Brain):
+    """A brain whose context statistics learn every sample and are never held: each prototype
+    is stored normalised by the statistics of its moment (no settling, no rebuilding)."""
+
+    def learn(self, ranges, velocity, heading, action) -> None:
+        _, z, _ = self.features(ranges, velocity, heading)
+        self.context.update(z, np.asarray(velocity, dtype=np.float64), heading)
+        self.tree.update(self.features(ranges, velocity, heading)[0], action)
+        self.samples += 1
+
+
+def wander(world, starts, **episode) -> str:
+    """Success and mean survival of 3-minute runs from ``starts`` (``episode``: a brain or a
+    controller, as :func:`drive` takes them)."""
+    runs = []
+    for i, pose in enumerate(starts):
+        sim = Simulator(world, seed=i)
+        sim.reset(pose)
+        runs.append(drive(sim, seconds=180.0, **episode))
+    success = np.mean([r.success for r in runs])
+    return f"success {success:.2f}, mean survival {np.mean([r.time for r in runs]):.0f} s"
+
+
+def taught(ctx, kind=Brain, velocity_weight=at.VELOCITY_WEIGHT, teacher=at.TEACHER) -> Brain:
+    brain = kind(
+        tree=IHDRRegressor(n_f=32, leaf_model="nn"),
+        attention=at.THRESHOLD,
+        context=ContextVector(weights={"v": velocity_weight}),
+    )
+    at.teach([brain], ctx, 2000, teacher=teacher)
+    return brain
+
+
+def main() -> None:
+    ctx = Context("attention-levers", False, 0, Path("results/bench"))
+    world = load_world("corridor-obstacles")
+    starts = at.free_starts(world, 40, ctx.rng(7))
+    narrow = Oracle(tolerance_v=at.TEACHER.tolerance_v, tolerance_omega=at.TEACHER.tolerance_omega)
+    rows = {"scripted teacher (0.5 m)": wander(world, starts, brain=None, controller=at.TEACHER)}
+    variants = {
+        "as the experiment teaches it": {},
+        "statistics never held": {"kind": DriftingBrain},
+        "teacher keeps 0.2 m": {"teacher": narrow},
+        "velocity weighted 1": {"velocity_weight": 1.0},
+    }
+    for name, options in variants.items():
+        rows[name] = wander(world, starts, brain=taught(ctx, **options))
+        print(name, rows[name], flush=True)
+    report(rows, "attention experiment: the attentive tree over 40 starts", ctx.out / "levers.json")
+
+
+if __name__ == "__main__":
+    main()
