@@ -34,6 +34,17 @@ fn for_each_dist2(rows: &[f64], q: &[f64], mut f: impl FnMut(usize, f64)) {
     }
 }
 
+/// (index, squared distance) of the row of `rows` nearest to q.
+fn nearest_row(rows: &[f64], q: &[f64]) -> Option<(usize, f64)> {
+    let mut best: Option<(usize, f64)> = None;
+    for_each_dist2(rows, q, |i, d2| {
+        if best.is_none_or(|b| d2 < b.1) {
+            best = Some((i, d2));
+        }
+    });
+    best
+}
+
 /// The settings of the local regression (see `IhdrParams`).
 #[derive(Clone, Copy, Debug)]
 pub struct LwrFit {
@@ -105,13 +116,18 @@ impl Prototypes {
     /// (index, squared distance) of the prototype nearest to x in the input space (eq. A.5:
     /// m = argmin |x_i - x|).
     pub fn nearest(&self, x: &[f64]) -> Option<(usize, f64)> {
-        let mut best: Option<(usize, f64)> = None;
-        for_each_dist2(&self.x, x, |i, d2| {
-            if best.is_none_or(|b| d2 < b.1) {
-                best = Some((i, d2));
-            }
-        });
-        best
+        nearest_row(&self.x, x)
+    }
+
+    /// (index, squared distance) of the prototype whose projection on the parent's subspace
+    /// is nearest to u (the input space at the root, which has no parent): where incremental
+    /// vector quantisation decides whether a sample repeats a stored context.
+    pub fn nearest_projected(&self, x: &[f64], u: &[f64]) -> Option<(usize, f64)> {
+        if self.dim_u > 0 {
+            nearest_row(&self.u, u)
+        } else {
+            nearest_row(&self.x, x)
+        }
     }
 
     /// Amnesic update of prototype i towards (x, y, u) (eq. A.3 applied to a prototype); with

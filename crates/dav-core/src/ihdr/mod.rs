@@ -19,12 +19,14 @@
 //!   when closer than `vq_radius * sigma_x`; leaves answer with an affine, ridge-regularised
 //!   LWR (`Prototypes::predict_lwr`) and by nearest neighbour below N_q prototypes (the
 //!   printed "|P'_c| = N_q" of step 5 read as "<").
-//! * Nearest prototypes (eq. A.5, the merge test, the primed contexts) are measured in the
-//!   input space, as A.5 prints it: in the parent's q - 1 dimensional subspace, contexts that
-//!   call for different actions fall together (a navigator tree fitted on 2,000 taught samples,
-//!   its velocity part weighted 0.2, drove 46 s on average before its first collision with
-//!   subspace matching, 83 s with input-space matching). Only the local regression (A.6)
-//!   works in the subspace.
+//! * The nearest prototype of eq. A.5 and the primed contexts are measured in the input space,
+//!   as A.5 prints it: in the parent's q - 1 dimensional subspace, contexts that call for
+//!   different actions fall together (a navigator tree fitted on 2,000 taught samples, its
+//!   velocity part weighted 0.2, drove 46 s on average before its first collision with
+//!   subspace matching, 83 s with input-space matching). The local regression (A.6) and the
+//!   merge test of vector quantisation work in the subspace: merging in the input space keeps
+//!   every sample of a stream with irrelevant noisy inputs (100,000 prototypes of 100,000 on
+//!   100d-cross, at twice the time per sample).
 
 mod leaf;
 mod params;
@@ -255,7 +257,7 @@ impl Tree {
             unreachable!()
         };
         let radius = p.vq_radius * scales.sigma_x;
-        match protos.nearest(x) {
+        match protos.nearest_projected(x, &u) {
             Some((i, d2)) if d2 <= radius * radius => {
                 protos.merge(i, x, y, &u, &sched, p.replace_outputs)
             }
