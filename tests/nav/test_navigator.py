@@ -8,6 +8,7 @@ import pytest
 from typer.testing import CliRunner
 
 from dav.cli import app
+from dav.experiments import attention
 from dav.learn import IHDRRegressor
 from dav.nav.drive import drive
 from dav.nav.navigator import Brain
@@ -29,9 +30,11 @@ TEACHER = Oracle(tolerance_v=0.15, tolerance_omega=0.2)
 
 @pytest.fixture(scope="module")
 def taught():
+    """A navigation brain taught for 150 s in the ring as the attention experiment teaches one
+    (its brain and its teacher)."""
     world = parse_world(RING, "ring.yaml")
-    brain = Brain(tree=IHDRRegressor(n_f=32, leaf_model="nn"))
-    result = drive(Simulator(world, seed=0), brain, seconds=150, teacher=TEACHER)
+    brain = attention.new_brain(attention.THRESHOLD)
+    result = drive(Simulator(world, seed=0), brain, seconds=150, teacher=attention.TEACHER)
     return world, brain, result
 
 
