@@ -35,11 +35,12 @@ THRESHOLD = 2.0  # T of eq. 5.5, metres (the thesis gives none)
 # Teaching obstacle avoidance, the teacher keeps 0.5 m between the robot and what it sees (the
 # oracle's default is 0.2 m): the thesis's trainers had to keep objects away from the laser's
 # blind spots beside the robot (5.6), and a tree's actions are never exactly the teacher's, so
-# the room the teacher leaves is the room the tree has to err in. Measured by `dav experiment
-# attention` (seed 0, eq. 5.1's weights): success 0.12 with a 0.2 m teacher, 0.91 with 0.5 m.
+# the room the teacher leaves is the room the tree has to err in: over 40 starts, success 0.17
+# with a 0.2 m teacher against 0.97 with 0.5 m (`bench/attention_levers.py`).
 TEACHER = Oracle(tolerance_v=0.15, tolerance_omega=0.2, margin=0.5)
 # Teaching goal-directed navigation, it keeps the default 0.2 m: goals lie near obstacles
-# (Fig. 5.11), and a brain taught with 0.5 m stalls short of them (navigate, seed 0: no goal).
+# (Fig. 5.11), and a brain taught with 0.5 m stalls short of them (tried: navigate, seed 0,
+# reached no goal).
 GOAL_TEACHER = Oracle(tolerance_v=0.15, tolerance_omega=0.2)
 VELOCITY_WEIGHT = 0.2  # of the context's velocity part (eq. 5.1 weighs every part alike)
 
@@ -49,8 +50,9 @@ def new_brain(attention: float | None) -> Brain:
     multimodal (an obstacle can be passed on either side) and a local regression would average
     the two ways into the obstacle; the thesis's retrieval likewise picks one primed context.
     The velocity part of the context weighs 0.2: at eq. 5.1's weight of 1 the velocity counts
-    as much as the whole scan and the tree tends to go on doing what it does (attention
-    success 0.91 at 1, 0.96 at 0.2, seed 0), as on the wall-following loop."""
+    as much as the whole scan and the tree tends to go on doing what it does (success over 40
+    starts 0.82 at 1, 0.97 at 0.2, ``bench/attention_levers.py``), as on the wall-following
+    loop."""
     context = ContextVector(weights={"v": VELOCITY_WEIGHT})
     return Brain(tree=IHDRRegressor(n_f=32, leaf_model="nn"), attention=attention, context=context)
 

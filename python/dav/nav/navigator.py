@@ -33,13 +33,11 @@ class Brain:
     The context statistics (the means and scatters of eq. 5.1, and r-bar of eq. 5.3) are
     estimated over the first ``settle`` samples and then held. A prototype is a context
     normalised by the statistics of the moment it was stored, so statistics that kept moving
-    would carry every stored prototype away from the contexts it stands for: measured over
-    2,000 samples of ``scenarios-16``, the drift of an early prototype was two to five times
-    the distance between neighbouring prototypes, and a tree that learned that way drove 23 s
-    on average in ``corridor-obstacles`` against 75 s for one that settles (README, section
-    "Navigation learned from a teacher"). While the statistics settle, the brain keeps its
-    samples and rebuilds its tree from them with every new one (a few milliseconds), so it
-    performs while it learns from the first sample on.
+    would carry every stored prototype away from the contexts it stands for: the attention
+    experiment's tree taught that way lasts 3 minutes from 0.62 of 40 corridor starts, against
+    0.97 for one that settles (``bench/attention_levers.py``). While the statistics settle,
+    the brain keeps its samples and rebuilds its tree from them with every new one (a few
+    milliseconds), so it performs while it learns from the first sample on.
     """
 
     tree: IHDRRegressor = field(default_factory=IHDRRegressor)

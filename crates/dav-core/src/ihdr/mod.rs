@@ -21,9 +21,9 @@
 //!   printed "|P'_c| = N_q" of step 5 read as "<").
 //! * The nearest prototype of eq. A.5 and the primed contexts are measured in the input space,
 //!   as A.5 prints it: in the parent's q - 1 dimensional subspace, contexts that call for
-//!   different actions fall together (a navigator tree fitted on 2,000 taught samples, its
-//!   velocity part weighted 0.2, drove 46 s on average before its first collision with
-//!   subspace matching, 83 s with input-space matching). The local regression (A.6) and the
+//!   different actions fall together (a navigator tree matching there lasted about half as
+//!   long in `corridor-obstacles` as one matching in the input space). The local regression
+//!   (A.6) and the
 //!   merge test of vector quantisation work in the subspace: merging in the input space keeps
 //!   every sample of a stream with irrelevant noisy inputs (100,000 prototypes of 100,000 on
 //!   100d-cross, at twice the time per sample).
