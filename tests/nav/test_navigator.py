@@ -159,3 +159,29 @@ def test_a_bad_action_is_refused_and_nothing_learned_is_lost():
     with pytest.raises(ValueError, match=r"a scan must have shape \(361,\), got \(10,\)"):
         brain.learn(data[0][0][:10], data[0][1], 0.0, (0.5, 0.0))
     assert (brain.samples, len(brain.early), brain.context.parts["r"].n) == before
+
+
+def test_a_brain_with_a_reach_senses_nothing_beyond_it(tmp_path):
+    # Two open views (nothing within T = 2 m, so eq. 5.5 attends to every reading) that differ
+    # only beyond 2 m: cut at reach = T they are the same context, so the heading alone
+    # decides; as measured they are far apart.
+    open_room = np.linspace(3.0, 40.0, 361)
+    other_room = np.full(361, 12.0)
+    data = list(_samples(50, seed=2))
+    cut = Brain(tree=IHDRRegressor(n_f=16, leaf_model="nn"), settle=20, reach=2.0)
+    full = Brain(tree=IHDRRegressor(n_f=16, leaf_model="nn"), settle=20)
+    for brain in (cut, full):
+        for scan, v, h, y in data:
+            brain.learn(scan, v, h, y)
+    x1, z1, _ = cut.features(open_room, (0.5, 0.0), 1.0)
+    x2, _, _ = cut.features(other_room, (0.5, 0.0), 1.0)
+    np.testing.assert_array_equal(x1, x2)
+    np.testing.assert_array_equal(z1, np.full(361, 2.0))
+    apart = (
+        full.features(open_room, (0.5, 0.0), 1.0)[0] - full.features(other_room, (0.5, 0.0), 1.0)[0]
+    )
+    assert np.linalg.norm(apart) > 1.0
+    cut.save(tmp_path / "cut.dav")
+    assert Brain.load(tmp_path / "cut.dav").reach == 2.0
+    with pytest.raises(ValueError, match="reach must be a positive distance, got -1"):
+        Brain(reach=-1.0)

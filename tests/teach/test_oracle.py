@@ -25,3 +25,32 @@ def test_pruned_clearances_equal_the_full_computation():
         )
         assert free == pytest.approx(full_free)
         assert clear == pytest.approx(np.minimum(full_clear, CLEARANCE_CAP))
+
+
+OPEN = np.full(181, 30.0)  # nothing within the laser's reach
+BEARINGS = np.linspace(-math.pi / 2, math.pi / 2, 181)
+
+
+@pytest.mark.parametrize("heading", [2.5, -2.5, 1.4, -1.4])
+def test_a_heading_far_behind_turns_it_on_the_spot_towards_the_heading(heading):
+    # |heading| > 0.8 * pi/2 caps the speed at 0.2 m/s, below the slowest arc forward (0.25):
+    # in the open, the only thing holding the robot back is the heading, so it turns to it.
+    action = Oracle().action(OPEN, BEARINGS, 30.0, heading)
+    assert action == pytest.approx([0.0, math.copysign(math.pi / 2, heading)])
+
+
+def test_boxed_in_it_turns_towards_the_more_open_side_whatever_the_heading():
+    # A wall 0.5 m ahead (no arc forward keeps 0.2 m for 2 s), farther on the right side.
+    ranges = np.where(BEARINGS > 0, 0.6, 0.9) / np.maximum(np.cos(BEARINGS), 0.2)
+    ranges = np.minimum(ranges, 3.0)
+    for heading in (1.0, -1.0, 0.0):
+        action = Oracle().action(ranges, BEARINGS, 30.0, heading)
+        assert action == pytest.approx([0.0, -math.pi / 2])
+
+
+def test_told_not_to_it_never_turns_by_a_heading():
+    # For a brain that does not see the heading: in the open both sides are alike, and it
+    # turns left (the open-side rule's tie) whichever side the heading is on.
+    for heading in (2.5, -2.5):
+        action = Oracle(turn_to_heading=False).action(OPEN, BEARINGS, 30.0, heading)
+        assert action == pytest.approx([0.0, math.pi / 2])

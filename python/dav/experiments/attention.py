@@ -37,7 +37,9 @@ THRESHOLD = 2.0  # T of eq. 5.5, metres (the thesis gives none)
 # blind spots beside the robot (5.6), and a tree's actions are never exactly the teacher's, so
 # the room the teacher leaves is the room the tree has to err in: over 40 starts, success 0.17
 # with a 0.2 m teacher against 0.97 with 0.5 m (`bench/attention_levers.py`).
-TEACHER = Oracle(tolerance_v=0.15, tolerance_omega=0.2, margin=0.5)
+# Its brains are not told the heading, so it turns on the spot towards the open side, never
+# towards a heading they cannot see (success 0.92 instead of 0.97 at seed 0 when it did).
+TEACHER = Oracle(tolerance_v=0.15, tolerance_omega=0.2, margin=0.5, turn_to_heading=False)
 # Teaching goal-directed navigation, it keeps the default 0.2 m: goals lie near obstacles
 # (Fig. 5.11), and a brain taught with 0.5 m stalls short of them (tried: navigate, seed 0,
 # reached no goal).
@@ -45,16 +47,17 @@ GOAL_TEACHER = Oracle(tolerance_v=0.15, tolerance_omega=0.2)
 VELOCITY_WEIGHT = 0.2  # of the context's velocity part (eq. 5.1 weighs every part alike)
 
 
-def new_brain(attention: float | None) -> Brain:
+def new_brain(attention: float | None, reach: float | None = None) -> Brain:
     """A navigation brain: nearest-prototype leaves, because a teacher's actions are
     multimodal (an obstacle can be passed on either side) and a local regression would average
     the two ways into the obstacle; the thesis's retrieval likewise picks one primed context.
     The velocity part of the context weighs 0.2: at eq. 5.1's weight of 1 the velocity counts
     as much as the whole scan and the tree tends to go on doing what it does (success over 40
     starts 0.82 at 1, 0.97 at 0.2, ``bench/attention_levers.py``), as on the wall-following
-    loop."""
+    loop. ``reach`` cuts the readings the brain senses (see :func:`brain_with_headings`)."""
     context = ContextVector(weights={"v": VELOCITY_WEIGHT})
-    return Brain(tree=IHDRRegressor(n_f=32, leaf_model="nn"), attention=attention, context=context)
+    tree = IHDRRegressor(n_f=32, leaf_model="nn")
+    return Brain(tree=tree, attention=attention, context=context, reach=reach)
 
 
 def teach(
@@ -116,9 +119,17 @@ def teach(
 
 def brain_with_headings(ctx: Context, bar, teacher: Oracle = GOAL_TEACHER, **options) -> Brain:
     """A brain taught on scenarios-16 with goal headings in its context (thesis Example 3),
-    as the goal-directed experiments use it: 2,000 samples, 600 with ``--quick``."""
+    as the goal-directed experiments use it: 2,000 samples, 600 with ``--quick``.
+
+    It senses no farther than the attention threshold (``reach`` = T). With nothing nearer
+    than T, eq. 5.5 attends to every reading, and the raw scan of an open room, readings of
+    2-50 m, lies far from all of the 2,000 contexts taught in the narrow scenes (8 of them
+    see nothing within 2 m): the nearest prototype is then chosen by the far walls, not by the
+    heading, and the robot overshoots or circles its goal. Cut at T, every open view is the
+    same and the heading decides: ``navigate`` over seeds 0-7 reached 29 of 32 goals as
+    measured, 32 of 32 cut at T (cut at 4 m: 29, with 3 collisions)."""
     task = bar.add_task("teaching a brain on scenarios-16 with goal headings", total=1)
-    brain = new_brain(THRESHOLD)
+    brain = new_brain(THRESHOLD, reach=THRESHOLD)
     samples = 600 if ctx.quick else 2000
     teach([brain], ctx, samples, give_heading=True, teacher=teacher, **options)
     bar.advance(task)

@@ -38,6 +38,8 @@ class Brain:
     0.97 for one that settles (``bench/attention_levers.py``). While the statistics settle,
     the brain keeps its samples and rebuilds its tree from them with every new one (a few
     milliseconds), so it performs while it learns from the first sample on.
+
+    With a ``reach`` the brain senses no reading beyond it (a longer one reads ``reach``).
     """
 
     tree: IHDRRegressor = field(default_factory=IHDRRegressor)
@@ -47,6 +49,11 @@ class Brain:
     values: ValueSystem = field(default_factory=ValueSystem)
     settle: int = 300  # samples over which the context statistics are estimated
     early: list = field(default_factory=list, repr=False)  # (ranges, a, v, theta, y) till settled
+    reach: float | None = None  # readings beyond it read ``reach`` (m); None: as measured
+
+    def __post_init__(self) -> None:
+        if self.reach is not None and not (math.isfinite(self.reach) and self.reach > 0):
+            raise ValueError(f"a brain's reach must be a positive distance, got {self.reach}")
 
     @classmethod
     def for_teaching(cls, loop: bool = False) -> Brain:
@@ -68,10 +75,7 @@ class Brain:
     def features(self, ranges: np.ndarray, velocity, heading: float):
         """(x, z, a): the context vector, the post-attentional scan and the attention vector.
         ``velocity`` is (v, omega); ``heading`` the planned heading in the robot frame."""
-        ranges = np.asarray(ranges, dtype=np.float64)
-        expected = self.context.range_mean.shape
-        if ranges.shape != expected:
-            raise ValueError(f"a scan must have shape {expected}, got {ranges.shape}")
+        ranges = self._reached(ranges)
         if self.attention is None:
             z, a = ranges, np.ones(len(ranges), dtype=np.int8)
         else:
@@ -79,6 +83,14 @@ class Brain:
             z, a = attend(ranges, self.attention, mean)
         v = np.asarray(velocity, dtype=np.float64)
         return self.context.vector(z, v, heading), z, a
+
+    def _reached(self, ranges) -> np.ndarray:
+        """The scan as the brain senses it: validated, and cut at ``reach``."""
+        ranges = np.asarray(ranges, dtype=np.float64)
+        expected = self.context.range_mean.shape
+        if ranges.shape != expected:
+            raise ValueError(f"a scan must have shape {expected}, got {ranges.shape}")
+        return ranges if self.reach is None else np.minimum(ranges, self.reach)
 
     def act(self, x: np.ndarray) -> np.ndarray | None:
         """The retrieved action (v, omega), or None before anything was learned."""
@@ -110,7 +122,7 @@ class Brain:
         settled, the context statistics learn the sample first and the tree is rebuilt from
         every sample so far. The value of the prototype that now holds the imposed action
         starts afresh."""
-        ranges = np.asarray(ranges, dtype=np.float64)
+        ranges = self._reached(ranges)
         velocity = np.asarray(velocity, dtype=np.float64)
         action = np.asarray(action, dtype=np.float64)
         x, z, a = self.features(ranges, velocity, heading)
@@ -164,6 +176,7 @@ class Brain:
             "values": self.values.to_meta(),
             "weights": self.context.weights,
             "settle": self.settle,
+            "reach": self.reach,
             "early": [
                 [r.tolist(), a.tolist(), v.tolist(), h, y.tolist()] for r, a, v, h, y in self.early
             ],
@@ -192,6 +205,7 @@ class Brain:
             values,
             meta.get("settle", 0),
             early,
+            meta.get("reach"),
         )
 
 

@@ -33,6 +33,10 @@ class Oracle:
     tolerance_omega: float = 0.35  # rad/s
     accel: float = 1.0  # the base's limits (m/s^2, rad/s^2), to predict its real path
     alpha: float = 2.0 * math.pi
+    # Held back only by a heading far off its nose, it turns on the spot towards the heading
+    # (False: towards the more open side, as when boxed in; for a brain that is not told the
+    # heading, to which a turn chosen by the heading would be noise).
+    turn_to_heading: bool = True
 
     def __post_init__(self) -> None:
         v = np.linspace(0.0, self.v_max, 5)
@@ -71,21 +75,36 @@ class Oracle:
         pts = scan_points(ranges[::2], bearings[::2], max_range)
         free, clear = self._clearance(pts, self._v, self._w, velocity)
         nearest = float(ranges.min()) - self.half_width
-        cap = self.v_max * float(np.clip(nearest / self.slow_clearance, 0.25, 1.0))
+        room = self.v_max * float(np.clip(nearest / self.slow_clearance, 0.25, 1.0))
         # A careful driver also slows down to turn towards a heading far off its nose.
-        cap = min(cap, self.v_max * float(np.clip(1.0 - abs(heading) / (math.pi / 2), 0.2, 1.0)))
-        safe = (free >= self.horizon) & (clear >= self.margin) & (self._v <= cap + 1e-9)
-        moving = safe & (self._v > 0)
+        turning = self.v_max * float(np.clip(1.0 - abs(heading) / (math.pi / 2), 0.2, 1.0))
+        forward = (free >= self.horizon) & (clear >= self.margin) & (self._v > 0)
+        forward &= self._v <= room + 1e-9
+        moving = forward & (self._v <= turning + 1e-9)
         if not moving.any():
-            # Boxed in (no arc forward is safe): turn on the spot towards the more open side.
-            left = float(ranges[bearings > 0].mean()) >= float(ranges[bearings < 0].mean())
-            return np.array([0.0, self.omega_max if left else -self.omega_max])
+            omega = self._spin(ranges, bearings, heading, not forward.any(), free)
+            return np.array([0.0, omega])
         turn_error = np.abs(
             np.remainder(heading - self._w * self.look_ahead + math.pi, 2 * math.pi) - math.pi
         )
         score = -0.5 * turn_error + self._v / self.v_max + 0.3 * clear
         best = int(np.argmax(np.where(moving, score, -np.inf)))
         return np.array([self._v[best], self._w[best]])
+
+    def _spin(self, ranges, bearings, heading: float, boxed: bool, free) -> float:
+        """The turn on the spot (omega) when no arc forward is allowed: towards the heading
+        when only the heading far off the nose holds the robot back (``turn_to_heading``),
+        else (boxed in: no arc forward is safe) towards the more open side; the other way if
+        that turn would hit something (``free`` are the arcs' free times), none if both would.
+        """
+        left = float(ranges[bearings > 0].mean()) >= float(ranges[bearings < 0].mean())
+        if not boxed and self.turn_to_heading:
+            left = heading > 0
+        w = self.omega_max if left else -self.omega_max
+        for omega in (w, -w):
+            if free[(self._v == 0) & (self._w == omega)][0] >= self.horizon:
+                return omega
+        return 0.0
 
     def intervene(
         self,
