@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 from typer.testing import CliRunner
 
 from dav.cli import app
@@ -115,9 +116,21 @@ def test_experiment_crowd_quick(tmp_path):
     m = json.loads((tmp_path / "results.json").read_text())["metrics"]
     assert m["minutes"] == 3.0
     for name in ("learned", "dwa", "oracle"):
-        # A pass runs the corridor's length (27 m between the ends, within 1 m of each).
-        assert m[f"{name}_path_length"] >= 25.0 * m[f"{name}_passes"]
+        # A pass runs the corridor's length (26 m between the ends, within 2 m of each).
+        assert m[f"{name}_path_length"] >= 26.0 * m[f"{name}_passes"]
         assert m[f"{name}_collisions"] >= 0 and m[f"{name}_min_clearance"] >= 0
+    # The obstacle-avoidance brain wanders the corridor end to end (an untaught one never
+    # moves, and one that turned back at the first person would pass nowhere).
+    assert m["learned_passes"] >= 1
+    assert (tmp_path / "brain-crowd.dav").exists()
+
+
+def test_a_pass_runs_from_one_end_of_the_corridor_to_the_other():
+    from dav.experiments.crowd import passes
+
+    x = np.array([1.0, 5.0, 29.0, 28.5, 15.0, 29.5, 1.5, 0.5, 12.0])
+    assert passes(x, 30.0) == 2  # out (1 -> 29), a turn short of the start, back (29.5 -> 1.5)
+    assert passes(np.array([5.0, 20.0, 10.0]), 30.0) == 0
 
 
 def test_experiment_barn_quick(tmp_path):

@@ -137,8 +137,8 @@ def brain_with_headings(ctx: Context, bar, teacher: Oracle = GOAL_TEACHER, **opt
 
 
 def drivers(**body) -> dict:
-    """The drivers the goal-directed experiments compare: the learned navigator (None: the
-    brain drives), the dynamic window baseline and the scripted teacher itself."""
+    """The drivers the navigation experiments compare: the learned navigator (None: the brain
+    drives), the dynamic window baseline and the scripted teacher itself."""
     return {"learned": None, "dwa": DynamicWindow(**body), "oracle": Oracle(**body)}
 
 

@@ -1,18 +1,20 @@
 """Experiment ``crowd``: moving among walking people (thesis Example 2, Fig. 5.10).
 
-The robot goes back and forth along the ``crowd`` corridor for 30 simulated minutes (3 with
-``--quick``), heading for the far end (the global motion a person would give; thesis: "a human
-guides global motion but local motion is autonomous") while eight people walk both ways. The
-figure is the number of collisions, for the learned navigator (taught on ``scenarios-16`` with
-goal headings), the dynamic window baseline and the scripted teacher.
+As in the thesis's Example 2, the robot's only goal is to move safely: its brain maps the
+laser map and its own speed to the command, with no heading (taught as the ``attention``
+experiment teaches its attentive tree, on ``scenarios-16``), and it wanders the ``crowd``
+corridor for 30 simulated minutes (3 with ``--quick``, still taught on 2,000 samples) while
+eight people walk both ways.
+The figures are the collisions and the passes (runs from one end of the corridor to the
+other), for the learned navigator, the dynamic window baseline and the scripted teacher, all
+three wandering (heading straight ahead).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from dav.experiments.attention import brain_with_headings
-from dav.experiments.attention import drivers as goal_drivers
+from dav.experiments.attention import TEACHER, THRESHOLD, drivers, new_brain, teach
 from dav.experiments.runner import Context, Report
 from dav.nav.drive import drive
 from dav.plotting import figure, save
@@ -20,61 +22,50 @@ from dav.world import load_world
 from dav.world.draw import draw_trajectory, draw_world
 from dav.world.sim import Simulator
 
+END = 2.0  # m: a pass ends within this distance of the corridor's far end
 
-def shuttle(sim, brain, controller, seconds: float, ends) -> dict:
-    """Drives to one end, then the other, until ``seconds`` have passed."""
-    collisions, passes, length, least, poses = 0, 0, 0.0, np.inf, []
-    k = 1
-    while sim.time < seconds - 1e-9:
-        r = drive(
-            sim,
-            brain,
-            controller=controller,
-            seconds=min(120.0, seconds - sim.time),
-            goal=ends[k],
-            goal_radius=1.0,
-            stop_on_collision=False,
-        )
-        collisions += r.collisions
-        length += r.path_length
-        least = min(least, r.min_clearance)
-        poses.append(r.trajectory)
-        if r.success:
-            passes += 1
-            k = 1 - k
-        elif r.time < 1e-9:
-            break
-    return {
-        "collisions": collisions,
-        "passes": passes,
-        "path_length": length,
-        "min_clearance": float(least),
-        "trajectory": np.vstack(poses),
-    }
+
+def passes(x: np.ndarray, length: float) -> int:
+    """How many times the trajectory's x runs from one end of the corridor to the other (from
+    within ``END`` of one end wall to within ``END`` of the other)."""
+    ends = np.where(x < END, 0, np.where(x > length - END, 1, -1))
+    visits = ends[ends >= 0]
+    return int(np.count_nonzero(np.diff(visits))) if len(visits) else 0
 
 
 def run(ctx: Context) -> Report:
     world = load_world("crowd")
-    ends = [np.array([1.5, 1.5]), np.array(world.goals["end"])]
     seconds = 180.0 if ctx.quick else 1800.0
     with ctx.progress() as bar:
-        brain = brain_with_headings(ctx, bar)
-        drivers = goal_drivers()
+        task = bar.add_task("teaching obstacle avoidance on scenarios-16", total=1)
+        brain = new_brain(THRESHOLD)
+        teach([brain], ctx, 2000, teacher=TEACHER)  # even --quick: 600 samples do not pass
+        bar.advance(task)
+        brain.save(ctx.out / "brain-crowd.dav")
+        controllers = drivers()
         task = bar.add_task(
-            f"{seconds / 60:.0f} simulated minutes in the crowd", total=len(drivers)
+            f"{seconds / 60:.0f} simulated minutes in the crowd", total=len(controllers)
         )
         metrics, trails = {}, {}
-        for name, controller in drivers.items():
+        for name, controller in controllers.items():
             sim = Simulator(world, seed=ctx.seed)
-            out = shuttle(sim, brain if controller is None else None, controller, seconds, ends)
-            trails[name] = out.pop("trajectory")
-            for key, value in out.items():
-                metrics[f"{name}_{key}"] = float(value)
+            r = drive(
+                sim,
+                brain if controller is None else None,
+                controller=controller,
+                seconds=seconds,
+                stop_on_collision=False,
+            )
+            trails[name] = r.trajectory
+            metrics[f"{name}_collisions"] = float(r.collisions)
+            metrics[f"{name}_passes"] = float(passes(r.trajectory[:, 0], world.size[0]))
+            metrics[f"{name}_path_length"] = r.path_length
+            metrics[f"{name}_min_clearance"] = r.min_clearance
             bar.advance(task)
     metrics["minutes"] = seconds / 60
     fig, axes = figure(ncols=1, width=9.0, height=2.2)
     draw_world(axes[0], world)
-    for name in drivers:
+    for name in controllers:
         draw_trajectory(axes[0], trails[name][-600:], lw=0.7, label=name, color=None)
     axes[0].legend(fontsize=7)
     plots = [save(fig, ctx.out / "crowd.png")]
