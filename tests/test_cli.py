@@ -94,9 +94,10 @@ def test_experiment_navigate_quick(tmp_path):
     for name in ("dwa", "oracle"):
         assert m[f"{name}_goals_reached"] == 4
         assert all(m[f"{name}_G{i}_collisions"] == 0 for i in range(1, 5))
-    # The learned navigator, taught only on scenarios-16 (600 samples), reaches one at least (an
-    # untaught brain never moves); the full run's figures are in the README.
-    assert m["learned_goals_reached"] >= 1
+    # So does the learned navigator, taught only on scenarios-16 (600 samples; an untaught
+    # brain never moves): Fig. 5.11. The full run's figures are in the README.
+    assert m["learned_goals_reached"] == 4
+    assert all(m[f"learned_G{i}_collisions"] == 0 for i in range(1, 5))
     assert (tmp_path / "brain-navigate.dav").exists()
 
 
