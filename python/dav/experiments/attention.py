@@ -136,10 +136,15 @@ def brain_with_headings(ctx: Context, bar, teacher: Oracle = GOAL_TEACHER, **opt
     return brain
 
 
-def drivers(**body) -> dict:
-    """The drivers the navigation experiments compare: the learned navigator (None: the brain
-    drives), the dynamic window baseline and the scripted teacher itself."""
-    return {"learned": None, "dwa": DynamicWindow(**body), "oracle": Oracle(**body)}
+def drivers(brain: Brain, **body) -> dict[str, dict]:
+    """The drivers the navigation experiments compare, as the keyword arguments that make
+    :func:`drive` use each: the learned navigator (``brain``), the dynamic window baseline and
+    the scripted teacher itself (``body``: another footprint and limits for both)."""
+    return {
+        "learned": {"brain": brain},
+        "dwa": {"brain": None, "controller": DynamicWindow(**body)},
+        "oracle": {"brain": None, "controller": Oracle(**body)},
+    }
 
 
 def leave_one_out(log: dict, attention: float | None, bins: int = 10) -> np.ndarray:

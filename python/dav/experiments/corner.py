@@ -27,17 +27,16 @@ def run(ctx: Context) -> Report:
     seconds = 150.0 if ctx.quick else 300.0
     with ctx.progress() as bar:
         brain = brain_with_headings(ctx, bar)
-        drivers = goal_drivers()
+        drivers = goal_drivers(brain)
         task = bar.add_task("driving round the corner", total=len(drivers))
         metrics, trails = {}, {}
-        for name, controller in drivers.items():
+        for name, driver in drivers.items():
             planner = GridPlanner(rasterise(world, 0.05), CostWeights(beta=1.0, delta=0.02))
             sim = Simulator(world, seed=ctx.seed)
             ekf = PoseFilter(world.start, world.landmarks)
             r = drive(
                 sim,
-                brain if controller is None else None,
-                controller=controller,
+                **driver,
                 seconds=seconds,
                 goal=goal,
                 planner=planner,

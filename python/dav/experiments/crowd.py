@@ -42,20 +42,14 @@ def run(ctx: Context) -> Report:
         teach([brain], ctx, 2000, teacher=TEACHER)  # even --quick: 600 samples do not pass
         bar.advance(task)
         brain.save(ctx.out / "brain-crowd.dav")
-        controllers = drivers()
+        controllers = drivers(brain)
         task = bar.add_task(
             f"{seconds / 60:.0f} simulated minutes in the crowd", total=len(controllers)
         )
         metrics, trails = {}, {}
-        for name, controller in controllers.items():
+        for name, driver in controllers.items():
             sim = Simulator(world, seed=ctx.seed)
-            r = drive(
-                sim,
-                brain if controller is None else None,
-                controller=controller,
-                seconds=seconds,
-                stop_on_collision=False,
-            )
+            r = drive(sim, **driver, seconds=seconds, stop_on_collision=False)
             trails[name] = r.trajectory
             metrics[f"{name}_collisions"] = float(r.collisions)
             metrics[f"{name}_passes"] = float(passes(r.trajectory[:, 0], world.size[0]))

@@ -28,18 +28,17 @@ def run(ctx: Context) -> Report:
     with ctx.progress() as bar:
         brain = brain_with_headings(ctx, bar)
         brain.save(ctx.out / "brain-navigate.dav")
-        drivers = goal_drivers()
+        drivers = goal_drivers(brain)
         goals = list(world.goals)
         task = bar.add_task("driving to G1-G4", total=len(drivers) * len(goals))
         metrics, trails = {}, {}
-        for name, controller in drivers.items():
+        for name, driver in drivers.items():
             for g in goals:
                 planner = GridPlanner(rasterise(world, 0.1), CostWeights(beta=1.0, delta=0.05))
                 sim = Simulator(world, seed=ctx.seed)
                 r = drive(
                     sim,
-                    brain if controller is None else None,
-                    controller=controller,
+                    **driver,
                     seconds=seconds,
                     goal=world.goals[g],
                     planner=planner,
