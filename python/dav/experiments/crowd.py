@@ -4,10 +4,9 @@ As in the thesis's Example 2, the robot's only goal is to move safely: its brain
 laser map and its own speed to the command, with no heading (taught as the ``attention``
 experiment teaches its attentive tree, on ``scenarios-16``), and it wanders the ``crowd``
 corridor for 30 simulated minutes (3 with ``--quick``, still taught on 2,000 samples) while
-eight people walk both ways.
-The figures are the collisions and the passes (runs from one end of the corridor to the
-other), for the learned navigator, the dynamic window baseline and the scripted teacher, all
-three wandering (heading straight ahead).
+eight people walk both ways. The figures are the collisions and the passes (runs from one end
+of the corridor to the other), for the learned navigator, the dynamic window baseline and the
+scripted teacher, all three wandering (heading straight ahead).
 """
 
 from __future__ import annotations
