@@ -53,6 +53,7 @@ bench: $(BUILT)
 	$(PY) bench/navigator.py
 	$(PY) bench/teach.py
 	$(PY) bench/attention_levers.py
+	$(PY) bench/navigate_levers.py
 	$(PY) bench/wall_following_settings.py
 
 clean:
