@@ -41,8 +41,8 @@ THRESHOLD = 2.0  # T of eq. 5.5, metres (the thesis gives none)
 # towards a heading they cannot see (success 0.92 instead of 0.97 at seed 0 when it did).
 TEACHER = Oracle(tolerance_v=0.15, tolerance_omega=0.2, margin=0.5, turn_to_heading=False)
 # Teaching goal-directed navigation, it keeps the default 0.2 m: goals lie near obstacles
-# (Fig. 5.11), and a brain taught with 0.5 m stalls short of them (navigate, seeds 0-3: 4 of
-# 16 goals, against 16 of 16).
+# (Fig. 5.11), and a brain taught with 0.5 m stalls short of them (navigate, seeds 0-7: 5 of
+# 32 goals, against 32 of 32; `bench/navigate_levers.py`).
 GOAL_TEACHER = Oracle(tolerance_v=0.15, tolerance_omega=0.2)
 VELOCITY_WEIGHT = 0.2  # of the context's velocity part (eq. 5.1 weighs every part alike)
 
