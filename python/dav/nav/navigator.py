@@ -75,7 +75,10 @@ class Brain:
     def features(self, ranges: np.ndarray, velocity, heading: float):
         """(x, z, a): the context vector, the post-attentional scan and the attention vector.
         ``velocity`` is (v, omega); ``heading`` the planned heading in the robot frame."""
-        ranges = self._reached(ranges)
+        return self._features(self._reached(ranges), velocity, heading)
+
+    def _features(self, ranges: np.ndarray, velocity, heading: float):
+        """:meth:`features` of a scan already as the brain senses it (:meth:`_reached`)."""
         if self.attention is None:
             z, a = ranges, np.ones(len(ranges), dtype=np.int8)
         else:
@@ -125,7 +128,7 @@ class Brain:
         ranges = self._reached(ranges)
         velocity = np.asarray(velocity, dtype=np.float64)
         action = np.asarray(action, dtype=np.float64)
-        x, z, a = self.features(ranges, velocity, heading)
+        x, z, a = self._features(ranges, velocity, heading)
         if np.shape(action) != (2,) or not np.isfinite(action).all():
             raise ValueError(f"an action is a finite (v, omega), got {action!r}")
         if self.settled:

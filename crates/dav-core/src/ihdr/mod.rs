@@ -23,10 +23,9 @@
 //!   as A.5 prints it: in the parent's q - 1 dimensional subspace, contexts that call for
 //!   different actions fall together (a navigator tree matching there lasted about half as
 //!   long in `corridor-obstacles` as one matching in the input space). The local regression
-//!   (A.6) and the
-//!   merge test of vector quantisation work in the subspace: merging in the input space keeps
-//!   every sample of a stream with irrelevant noisy inputs (100,000 prototypes of 100,000 on
-//!   100d-cross, at twice the time per sample).
+//!   (A.6) and the merge test of vector quantisation work in the subspace: merging in the
+//!   input space keeps every sample of a stream with irrelevant noisy inputs (100,000
+//!   prototypes of 100,000 on 100d-cross, at twice the time per sample).
 
 mod leaf;
 mod params;
