@@ -173,6 +173,20 @@ def test_teach_serves_then_saves_and_replay_rebuilds_the_brain(tmp_path):
     again = Brain.load(out)
     assert again.samples == saved.samples
     assert again.tree.to_record()[1] == saved.tree.to_record()[1]
+    # Starting again resumes the folder's brain: it grows, it is never replaced.
+    args = ["teach", "--seconds", "3", "--port", str(port), "--folder", str(tmp_path)]
+    result = runner.invoke(app, [*args, "--token", "tok"])
+    assert result.exit_code == 0, result.output
+    assert f"resumed ({saved.samples} samples)" in result.output
+    assert f"http://127.0.0.1:{port}/?token=tok" in result.output
+    assert Brain.load(tmp_path / "brain.dav").samples >= saved.samples
+    # --new starts a brain beside it.
+    before = (tmp_path / "brain.dav").read_bytes()
+    result = runner.invoke(app, [*args, "--new"])
+    assert result.exit_code == 0, result.output
+    assert "brain-2.dav, new" in result.output
+    assert (tmp_path / "brain.dav").read_bytes() == before
+    assert Brain.load(tmp_path / "brain-2.dav").samples >= 1
 
 
 def test_replay_and_teach_name_bad_input(tmp_path):

@@ -26,7 +26,9 @@ def main() -> None:
     session = Session("msu-floor2", folder=tempfile.mkdtemp())
     for _ in range(args.cycles):  # the scripted teacher at work, faster than real time
         session.cycle()
-    server = uvicorn.Server(uvicorn.Config(create_app(session), port=args.port, log_level="error"))
+    server = uvicorn.Server(
+        uvicorn.Config(create_app(session, port=args.port), port=args.port, log_level="error")
+    )
     threading.Thread(target=server.run, daemon=True).start()
     while not server.started:
         time.sleep(0.05)

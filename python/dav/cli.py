@@ -192,6 +192,17 @@ def teach(
     teacher: Annotated[
         bool, typer.Option("--teacher/--no-teacher", help="Start with the scripted teacher on.")
     ] = True,
+    new: Annotated[
+        bool,
+        typer.Option("--new", help="Start a new brain beside the folder's (never over it)."),
+    ] = False,
+    token: Annotated[
+        str | None,
+        typer.Option(
+            envvar="DAV_TOKEN",
+            help="Secret every request must carry; made up when serving beyond loopback.",
+        ),
+    ] = None,
     seed: Annotated[int, typer.Option(help="Seed of the simulator.")] = 0,
     seconds: Annotated[
         float | None, typer.Option(help="Stop after this many seconds (scripts, CI).")
@@ -204,6 +215,7 @@ def teach(
     import socket
 
     from dav.persist import BrainFileError
+    from dav.teach.guard import is_loopback, new_token
     from dav.teach.server import AUTOSAVE, serve
     from dav.teach.session import Session
 
@@ -218,20 +230,25 @@ def teach(
                 param_hint="--port",
             ) from None
     try:
-        session = Session(world, brain=brain, folder=folder, teacher=teacher, seed=seed)
+        session = Session(world, brain=brain, folder=folder, teacher=teacher, new=new, seed=seed)
     except BrainFileError as e:
         raise typer.BadParameter(str(e), param_hint="--brain") from None
-    typer.echo(f"Dav is learning in {session.world.name}: open http://{host}:{port}")
+    if token is None and not is_loopback(host):
+        token = new_token()
+    shown = f"[{host}]" if ":" in host else host
+    url = f"http://{shown}:{port}/" + (f"?token={token}" if token else "")
+    typer.echo(f"Dav is learning in {session.world.name}: open {url}")
+    state = f"resumed ({session.brain.samples} samples)" if session.resumed else "new"
     typer.echo(
-        f"brain: {session.save_to} (autosaved every {AUTOSAVE:.0f} s and on Ctrl-C); "
+        f"brain: {session.save_to}, {state} (autosaved every {AUTOSAVE:.0f} s and on Ctrl-C); "
         f"recording: {session.recording}"
     )
     if open_page:
         import threading
         import webbrowser
 
-        threading.Timer(1.0, webbrowser.open, [f"http://{host}:{port}"]).start()
-    serve(session, host=host, port=port, seconds=seconds)
+        threading.Timer(1.0, webbrowser.open, [url]).start()
+    serve(session, host=host, port=port, token=token, seconds=seconds)
     typer.echo(f"saved {session.save_to}: {session.brain.samples} samples learned")
 
 

@@ -34,7 +34,9 @@ def served(tmp_path):
     session = Session("msu-floor2", folder=tmp_path)
     port = free_port()
     server = uvicorn.Server(
-        uvicorn.Config(create_app(session), host="127.0.0.1", port=port, log_level="warning")
+        uvicorn.Config(
+            create_app(session, port=port), host="127.0.0.1", port=port, log_level="warning"
+        )
     )
     thread = threading.Thread(target=server.run, daemon=True)
     thread.start()

@@ -4,10 +4,12 @@ The robot's 10 Hz mental cycle runs as an asyncio task whatever the browsers do;
 the new state goes to every open page over ``/ws``. A page sends commands as JSON
 (``{"type": "impose_point", "x": .., "y": ..}``, ``impose``, ``release``, ``reward``,
 ``pause``, ``resume``, ``step``, ``reset``, ``teacher``, ``speed``, ``save``, ``load``); several
-pages can
-watch, and one teaches at a time: the first to send a command holds the session until it
-closes or has been silent for ``TEACHER_TIMEOUT`` seconds. The brain is autosaved every
+pages can watch, and one teaches at a time: the first to send a command holds the session until
+it closes or has been silent for ``TEACHER_TIMEOUT`` seconds. The brain is autosaved every
 ``AUTOSAVE`` seconds and when the server stops (Ctrl-C included).
+
+Only the server's own page reaches it (:mod:`dav.teach.guard`: Host, Origin, token), and a page
+names brains by file name inside the session folder, never by path.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from starlette.responses import HTMLResponse, JSONResponse
 from starlette.routing import Route, WebSocketRoute
 from starlette.websockets import WebSocket, WebSocketDisconnect
 
+from dav.teach.guard import Guard
 from dav.teach.session import Session
 
 CYCLE = 0.1  # the mental cycle (s)
@@ -81,11 +84,15 @@ class Hub:
                 if speed not in SPEEDS:
                     raise ValueError(f"speed must be one of {SPEEDS}, got {speed}")
                 self.speed = speed
+            elif kind in ("save", "load") and "path" in msg:
+                raise ValueError("a page names a brain by its file name ('name'), not by a path")
             elif kind == "save":
-                return {"type": "saved", "path": str(s.save(msg.get("path") or None))}
+                name = msg.get("name")
+                target = s.save(s.brain_file(name) if name else None)
+                return {"type": "saved", "name": target.name, "samples": s.brain.samples}
             elif kind == "load":
-                s.load(msg["path"])
-                return {"type": "loaded", "path": msg["path"], "samples": s.brain.samples}
+                s.load(s.brain_file(msg["name"]))
+                return {"type": "loaded", "name": msg["name"], "samples": s.brain.samples}
             else:
                 return {"type": "error", "message": f"unknown command {kind!r}"}
         except (KeyError, TypeError, ValueError, OSError) as e:
@@ -142,7 +149,10 @@ class Hub:
             await asyncio.sleep(max(delay, 0.0))
 
 
-def create_app(session: Session) -> Starlette:
+def create_app(
+    session: Session, *, host: str = "127.0.0.1", port: int = 8000, token: str | None = None
+) -> Guard:
+    """The teaching app behind its :class:`~dav.teach.guard.Guard` for ``host:port``."""
     hub = Hub(session)
     page = resources.files("dav.teach").joinpath("static/index.html").read_text()
 
@@ -187,11 +197,16 @@ def create_app(session: Session) -> Starlette:
         lifespan=lifespan,
     )
     app.state.hub = hub
-    return app
+    return Guard(app, host=host, port=port, token=token)
 
 
 def serve(
-    session: Session, host: str = "127.0.0.1", port: int = 8000, seconds: float | None = None
+    session: Session,
+    host: str = "127.0.0.1",
+    port: int = 8000,
+    *,
+    token: str | None = None,
+    seconds: float | None = None,
 ) -> None:
     """Serves the teaching UI until Ctrl-C (or for ``seconds``); the brain is saved on the way
     out."""
@@ -199,9 +214,8 @@ def serve(
 
     import uvicorn
 
-    server = uvicorn.Server(
-        uvicorn.Config(create_app(session), host=host, port=port, log_level="warning")
-    )
+    app = create_app(session, host=host, port=port, token=token)
+    server = uvicorn.Server(uvicorn.Config(app, host=host, port=port, log_level="warning"))
     if seconds is not None:
         timer = threading.Timer(seconds, lambda: setattr(server, "should_exit", True))
         timer.daemon = True

@@ -39,10 +39,14 @@ class Session:
         wall-following loop, any other one by wandering.
     brain : path or None
         A saved brain to start from (and to autosave to, unless ``save_to`` says otherwise).
+        Without one, the folder's ``brain.dav`` is resumed when it exists.
     save_to : path or None
         Where the brain is saved; default ``brain.dav`` in ``folder``.
     folder : path
-        Where the brain and the recordings go.
+        Where the brain and the recordings go; a page names brains only inside it.
+    new : bool
+        Start a new brain even though the folder has one; it is saved beside the old one
+        (``brain-2.dav``, ...), which is never overwritten.
     teacher : bool
         Whether the scripted teacher starts switched on.
     """
@@ -55,16 +59,21 @@ class Session:
         save_to: str | os.PathLike[str] | None = None,
         folder: str | os.PathLike[str] = "teach",
         teacher: bool = True,
+        new: bool = False,
         seed: int = 0,
     ):
         self.world = load_world(world)
         self.folder = Path(folder)
         self.folder.mkdir(parents=True, exist_ok=True)
         loop = self.world.meta.get("loop")
+        default = self.folder / "brain.dav"
+        if brain is None and default.exists() and not new:
+            brain = default
+        self.resumed = brain is not None
         self.brain = (
             Brain.load(brain) if brain is not None else Brain.for_teaching(loop is not None)
         )
-        self.save_to = Path(save_to or brain or self.folder / "brain.dav")
+        self.save_to = Path(save_to or brain or _free_name(default))
         self.sim = Simulator(self.world, seed=seed)
         self._loop = loop
         self.oracle = Oracle()
@@ -146,6 +155,22 @@ class Session:
         self.saved_samples = self.brain.samples
         return target
 
+    def brain_file(self, name: object) -> Path:
+        """The file a page means by ``name``: a file name inside the session folder, no path.
+
+        A page must not reach files elsewhere, so separators, ``..``, absolute paths and
+        symbolic links that lead out of the folder are refused.
+        """
+        bad = not isinstance(name, str) or name in ("", ".", "..")
+        if bad or any(c in name for c in "/\\\0"):
+            raise ValueError(
+                f"a brain is named by a file name in the session folder, not a path: {name!r}"
+            )
+        target = self.folder / name
+        if target.resolve().parent != self.folder.resolve():
+            raise ValueError(f"{name!r} leads out of the session folder {self.folder}")
+        return target
+
     def load(self, path: str | os.PathLike[str]) -> None:
         """Replaces the brain by a saved one; a bad file leaves the current brain in place."""
         brain = Brain.load(path)
@@ -194,6 +219,8 @@ class Session:
             "limits": {"v_max": self.sim.limits.v_max, "omega_max": self.sim.limits.omega_max},
             "recording": str(self.recording),
             "brain_file": str(self.save_to),
+            "brain_name": self.save_to.name,
+            "resumed": self.resumed,
             "trail": trail.round(2).tolist(),
         }
 
@@ -229,3 +256,13 @@ class Session:
             "laps": None if self.route is None else round(self.route.laps, 3),
             "unsaved": self.brain.samples - self.saved_samples,
         }
+
+
+def _free_name(path: Path) -> Path:
+    """``path`` if no file is there, else the first free ``stem-2.suffix``, ``stem-3...``."""
+    k = 2
+    candidate = path
+    while candidate.exists():
+        candidate = path.with_name(f"{path.stem}-{k}{path.suffix}")
+        k += 1
+    return candidate
