@@ -1,22 +1,35 @@
 # The two commands of the README: `make run` and `make test`. Everything they need is built
 # here from scratch: a virtual environment, the Rust core (maturin) and the Python package.
+# `make run` installs what running needs; `make test` adds the tools of development.
 
 VENV    := .venv
 PY      := $(VENV)/bin/python
 BUILT   := $(VENV)/.dav-built
+DEV     := $(VENV)/.dav-dev
 SOURCES := Cargo.toml pyproject.toml $(shell find crates -name '*.rs' -o -name 'Cargo.toml')
 
-.PHONY: install run run-quick test test-rust test-python lint bench clean
+.PHONY: install install-dev run run-quick test test-rust test-python lint bench clean
 
 install: $(BUILT)
 
+install-dev: $(DEV)
+
 $(PY):
-	python3 -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip "maturin>=1.7,<2"
+	@echo "making the virtual environment $(VENV)"
+	@python3 -m venv $(VENV)
+	@$(PY) -m pip install --quiet --disable-pip-version-check --upgrade pip "maturin>=1.7,<2"
 
 $(BUILT): $(PY) $(SOURCES)
-	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet --extras dev
-	touch $@
+	@echo "building the Rust core and the dav package (a few minutes the first time)"
+	@VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet \
+		> $(VENV)/build.log 2>&1 || { cat $(VENV)/build.log; exit 1; }
+	@touch $@
+
+$(DEV): $(BUILT) pyproject.toml
+	@echo "installing the test and lint tools (the 'dev' extras of pyproject.toml)"
+	@$(PY) -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']['dev']))" \
+		| xargs -d '\n' $(PY) -m pip install --quiet --disable-pip-version-check
+	@touch $@
 
 run: $(BUILT)
 	$(VENV)/bin/dav teach
@@ -34,16 +47,17 @@ test: test-rust test-python
 test-rust:
 	cargo test --release -p dav-core
 
-test-python: $(BUILT)
+test-python: $(DEV)
 	OPENBLAS_NUM_THREADS=1 $(VENV)/bin/pytest
 
-lint: $(BUILT)
+lint: $(DEV)
 	cargo fmt --all --check
 	cargo clippy --release --all-targets -- -D warnings
 	$(VENV)/bin/ruff check python tests bench tools
 	$(VENV)/bin/ruff format --check python tests bench tools
+	$(VENV)/bin/lint-imports
 
-bench: $(BUILT)
+bench: $(DEV)
 	$(PY) -m pip install --quiet "river>=0.21" "ir-sim>=2" "scikit-image>=0.22"
 	$(PY) bench/ihdr_cross.py
 	$(PY) bench/ccipca.py

@@ -28,12 +28,14 @@ import numpy as np  # noqa: E402
 from _report import report  # noqa: E402
 
 from dav.experiments import attention as at  # noqa: E402
+from dav.experiments.lessons import teach  # noqa: E402
 from dav.experiments.runner import Context  # noqa: E402
 from dav.learn import IHDRRegressor  # noqa: E402
+from dav.nav import presets  # noqa: E402
 from dav.nav.context import Context as ContextVector  # noqa: E402
 from dav.nav.drive import drive  # noqa: E402
 from dav.nav.navigator import Brain  # noqa: E402
-from dav.teach.oracle import Oracle  # noqa: E402
+from dav.nav.oracle import Oracle  # noqa: E402
 from dav.world import load_world  # noqa: E402
 from dav.world.sim import Simulator  # noqa: E402
 
@@ -45,7 +47,7 @@ class DriftingBrain(Brain):
     def learn(self, ranges, velocity, heading, action) -> None:
         _, z, _ = self.features(ranges, velocity, heading)
         self.context.update(z, np.asarray(velocity, dtype=np.float64), heading)
-        self.tree.update(self.features(ranges, velocity, heading)[0], action)
+        self.tree.learn_one(self.features(ranges, velocity, heading)[0], action)
         self.samples += 1
 
 
@@ -61,13 +63,13 @@ def wander(world, starts, **episode) -> str:
     return f"success {success:.2f}, mean survival {np.mean([r.time for r in runs]):.0f} s"
 
 
-def taught(ctx, kind=Brain, velocity_weight=at.VELOCITY_WEIGHT, teacher=at.TEACHER) -> Brain:
+def taught(ctx, kind=Brain, velocity_weight=presets.VELOCITY_WEIGHT, teacher=None) -> Brain:
     brain = kind(
         tree=IHDRRegressor(n_f=32, leaf_model="nn"),
-        attention=at.THRESHOLD,
+        attention=presets.THRESHOLD,
         context=ContextVector(weights={"v": velocity_weight}),
     )
-    at.teach([brain], ctx, 2000, teacher=teacher)
+    teach([brain], ctx, 2000, teacher=teacher)
     return brain
 
 
@@ -75,8 +77,9 @@ def main() -> None:
     ctx = Context("attention-levers", False, 0, Path("results/bench"))
     world = load_world("corridor-obstacles")
     starts = at.free_starts(world, 40, ctx.rng(7))
-    narrow = Oracle(tolerance_v=at.TEACHER.tolerance_v, tolerance_omega=at.TEACHER.tolerance_omega)
-    rows = {"scripted teacher (0.5 m)": wander(world, starts, brain=None, controller=at.TEACHER)}
+    teacher = presets.avoidance_teacher()
+    narrow = Oracle(tolerance_v=teacher.tolerance_v, tolerance_omega=teacher.tolerance_omega)
+    rows = {"scripted teacher (0.5 m)": wander(world, starts, brain=None, controller=teacher)}
     variants = {
         "as the experiment teaches it": {},
         "statistics never held": {"kind": DriftingBrain},

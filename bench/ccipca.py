@@ -47,7 +47,7 @@ def main() -> None:
     Q, _ = np.linalg.qr(rng.normal(size=(args.dim, 20)))
     lam = 100 * 0.8 ** np.arange(20)
     mu = rng.normal(0, 5.0, size=args.dim)
-    ours, theirs = CCIPCA(args.k), IncrementalPCA(args.k, batch_size=100)
+    ours, theirs = CCIPCA(n_components=args.k), IncrementalPCA(args.k, batch_size=100)
     seconds = {"CCIPCA (dav)": 0.0, "IncrementalPCA (scikit-learn)": 0.0}
     cos = {name: {} for name in seconds}
     for start in range(0, args.n, CHUNK):

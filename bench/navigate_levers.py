@@ -30,13 +30,12 @@ from pathlib import Path  # noqa: E402
 
 from _report import report  # noqa: E402
 
-from dav.experiments import attention as at  # noqa: E402
+from dav.experiments.lessons import teach  # noqa: E402
 from dav.experiments.navigate import SCOPE  # noqa: E402
 from dav.experiments.runner import Context  # noqa: E402
+from dav.nav import presets  # noqa: E402
 from dav.nav.drive import drive  # noqa: E402
-from dav.nav.planner import CostWeights, GridPlanner  # noqa: E402
 from dav.world import load_world  # noqa: E402
-from dav.world.grid import rasterise  # noqa: E402
 from dav.world.sim import Simulator  # noqa: E402
 
 SEEDS = range(8)
@@ -44,17 +43,19 @@ VARIANTS = {
     "as the experiment teaches it": {},
     "every reading as measured": {"reach": None},
     "readings cut at 4 m": {"reach": 4.0},
-    "teacher turns to the open side": {"teacher": replace(at.GOAL_TEACHER, turn_to_heading=False)},
-    "teacher keeps 0.5 m": {"teacher": replace(at.GOAL_TEACHER, margin=0.5)},
+    "teacher turns to the open side": {
+        "teacher": replace(presets.goal_teacher(), turn_to_heading=False)
+    },
+    "teacher keeps 0.5 m": {"teacher": replace(presets.goal_teacher(), margin=0.5)},
 }
 
 
 def goals(job) -> tuple[int, int]:
     """(goals reached, collisions) of one taught brain over G1-G4."""
     name, seed = job
-    options = {"reach": at.THRESHOLD, "teacher": at.GOAL_TEACHER} | VARIANTS[name]
-    brain = at.new_brain(at.THRESHOLD, reach=options["reach"])
-    at.teach(
+    options = {"reach": presets.THRESHOLD, "teacher": presets.goal_teacher()} | VARIANTS[name]
+    brain = presets.new_brain(presets.THRESHOLD, reach=options["reach"])
+    teach(
         [brain],
         Context("navigate", False, seed, Path(".")),
         2000,
@@ -64,7 +65,7 @@ def goals(job) -> tuple[int, int]:
     world = load_world("unknown-obstacles")
     reached = collisions = 0
     for goal in world.goals.values():
-        planner = GridPlanner(rasterise(world, 0.1), CostWeights(beta=1.0, delta=0.05))
+        planner = presets.planner(world)
         sim = Simulator(world, seed=seed)
         r = drive(sim, brain, seconds=300.0, goal=goal, planner=planner, scope=SCOPE)
         reached += r.success

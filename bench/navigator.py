@@ -20,7 +20,7 @@ import numpy as np  # noqa: E402
 from dav.learn import IHDRRegressor  # noqa: E402
 from dav.nav.drive import drive  # noqa: E402
 from dav.nav.navigator import Brain  # noqa: E402
-from dav.teach.oracle import Oracle  # noqa: E402
+from dav.nav.oracle import Oracle  # noqa: E402
 from dav.world import load_world  # noqa: E402
 from dav.world.sim import Simulator  # noqa: E402
 

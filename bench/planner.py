@@ -28,6 +28,7 @@ from dav.nav.planner import CostWeights, GridPlanner  # noqa: E402
 from dav.world import load_world  # noqa: E402
 from dav.world.grid import rasterise  # noqa: E402
 from dav.world.laser import Laser  # noqa: E402
+from dav.world.robot import RobotSpec  # noqa: E402
 from dav.world.sim import Simulator  # noqa: E402
 
 DIRS = [(1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1)]
@@ -102,7 +103,7 @@ def main() -> None:
         rows["skimage_mcp_ms"] = "not installed"
 
     # Local re-planning within 15 m of the start, after the first scan.
-    sim = Simulator(world, laser=Laser(noise_sd=0.0), seed=0)
+    sim = Simulator(world, robot=RobotSpec.dav().with_(laser=Laser(noise_sd=0.0)), seed=0)
     scan = sim.reset().scan
     pose = sim.pose
     local = GridPlanner(rasterise(world, 0.1), CostWeights(beta=1.0, delta=0.2))

@@ -2,15 +2,38 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 from typing import Annotated
 
 import typer
+from typer.core import TyperGroup
+
+
+class OneLineErrors(TyperGroup):
+    """Every usage error as one line, ``dav: error: <option>: <problem>``, not a panel."""
+
+    def main(self, *args, **kwargs):
+        kwargs["standalone_mode"] = False
+        try:
+            code = super().main(*args, **kwargs)
+        except typer.Abort:
+            typer.echo("dav: aborted", err=True)
+            sys.exit(1)
+        except typer.TyperException as e:
+            if type(e).__name__ == "NoArgsIsHelpError":  # `dav` alone: the help, no error
+                sys.exit(0)
+            typer.echo(f"dav: error: {e.format_message()}", err=True)
+            sys.exit(getattr(e, "exit_code", 2))
+        sys.exit(code if isinstance(code, int) else 0)
+
 
 app = typer.Typer(
+    cls=OneLineErrors,
     help="Dav in software: developmental learning and the Dav humanoid platform.",
     no_args_is_help=True,
     add_completion=False,
+    pretty_exceptions_enable=False,
 )
 
 
@@ -97,33 +120,62 @@ def train(
     world: Annotated[str, typer.Option(help="A built-in world or a world file.")],
     out: Annotated[Path, typer.Option(help="Brain file to write.")],
     minutes: Annotated[float, typer.Option(help="Simulated minutes of teaching.")] = 4.0,
-    goal: Annotated[str | None, typer.Option(help="Teach driving to this goal.")] = None,
-    attention: Annotated[float, typer.Option(help="Attention threshold T (m); 0: off.")] = 2.0,
+    goal: Annotated[
+        str | None, typer.Option(help="Teach driving to this goal (else: wander safely).")
+    ] = None,
     seed: Annotated[int, typer.Option(help="Seed of the simulator.")] = 0,
 ) -> None:
-    """Teaches a new brain on line with the scripted teacher, then saves it."""
-    from dav.learn import IHDRRegressor
+    """Teaches a new brain on line with the scripted teacher, then saves it: the experiments'
+    goal-directed brain and teacher with --goal, their obstacle-avoidance pair without."""
+    from dav.nav import presets
     from dav.nav.drive import drive
-    from dav.nav.navigator import Brain
-    from dav.teach.oracle import Oracle
-    from dav.world.sim import Simulator
 
+    if not minutes > 0:
+        raise typer.BadParameter(
+            f"must be a positive number of minutes, got {minutes}", param_hint="--minutes"
+        )
     w = _world(world)
-    brain = Brain(tree=IHDRRegressor(n_f=32), attention=attention or None)
-    sim = Simulator(w, seed=seed)
     target = _goal(w, goal)
+    if target is None:
+        brain, teacher = presets.avoidance_brain(), presets.avoidance_teacher()
+    else:
+        brain, teacher = presets.goal_brain(), presets.goal_teacher()
+    sim = _simulator(w, seed)
+    planner = None if target is None else presets.planner(w)
     result = drive(
         sim,
         brain,
         seconds=60 * minutes,
         goal=target,
-        teacher=Oracle(tolerance_v=0.15, tolerance_omega=0.2),
+        planner=planner,
+        teacher=teacher,
+        heading_in_context=target is not None,
     )
-    brain.save(out)
+    try:
+        brain.save(out)
+    except OSError as e:
+        raise typer.BadParameter(f"cannot write {out}: {e.strerror}", param_hint="--out") from None
     typer.echo(
         f"{out}: {brain.samples} samples taught in {result.time:.0f} s, "
         f"{result.collisions} collisions, tree {brain.tree.tree_stats()}"
     )
+
+
+def _reason(error: Exception) -> str:
+    """An error's message, with an OS error's file name and reason instead of its errno."""
+    if isinstance(error, OSError) and error.strerror:
+        return f"{error.filename}: {error.strerror}" if error.filename else error.strerror
+    return str(error)
+
+
+def _simulator(world, seed: int):
+    from dav.world import WorldError
+    from dav.world.sim import Simulator
+
+    try:
+        return Simulator(world, seed=seed)
+    except WorldError as e:
+        raise typer.BadParameter(str(e), param_hint="--world") from None
 
 
 def _goal(world, name: str | None):
@@ -151,25 +203,26 @@ def navigate(
     minimum clearance."""
     import json
 
+    from dav.nav import presets
     from dav.nav.drive import drive
     from dav.nav.navigator import Brain
-    from dav.nav.planner import CostWeights, GridPlanner
     from dav.persist import BrainFileError
-    from dav.world.grid import rasterise
-    from dav.world.sim import Simulator
 
     if (goal is None) == (not wander):
         raise typer.BadParameter("give exactly one of --goal G and --wander")
+    if not minutes > 0:
+        raise typer.BadParameter(
+            f"must be a positive number of minutes, got {minutes}", param_hint="--minutes"
+        )
     w = _world(world)
     try:
         b = Brain.load(brain)
-    except BrainFileError as e:
-        raise typer.BadParameter(str(e), param_hint="--brain") from None
+    except (BrainFileError, OSError) as e:
+        raise typer.BadParameter(_reason(e), param_hint="--brain") from None
     target = _goal(w, goal)
-    planner = None
-    if target is not None:
-        planner = GridPlanner(rasterise(w, 0.1), CostWeights(beta=1.0, delta=0.05))
-    result = drive(Simulator(w, seed=seed), b, seconds=60 * minutes, goal=target, planner=planner)
+    planner = None if target is None else presets.planner(w)
+    sim = _simulator(w, seed)
+    result = drive(sim, b, seconds=60 * minutes, goal=target, planner=planner)
     figures = result.summary()
     if as_json:
         typer.echo(json.dumps(figures))
@@ -263,8 +316,11 @@ def replay(
     try:
         b = retrain(log)
     except (OSError, ValueError) as e:
-        raise typer.BadParameter(str(e), param_hint="LOG") from None
-    b.save(brain)
+        raise typer.BadParameter(_reason(e), param_hint="LOG") from None
+    try:
+        b.save(brain)
+    except OSError as e:
+        raise typer.BadParameter(_reason(e), param_hint="--brain") from None
     typer.echo(f"{brain}: {b.samples} samples, {b.values.rewards} rewards")
 
 

@@ -59,10 +59,10 @@ def test_components_are_orthonormal_and_transform_projects(fitted):
 def test_single_sample_path_equals_the_batch_path():
     rng = np.random.default_rng(1)
     X = rng.normal(size=(300, 8)) * np.arange(1, 9)
-    batch = CCIPCA(3).partial_fit(X)
-    single = CCIPCA(3)
+    batch = CCIPCA(n_components=3).partial_fit(X)
+    single = CCIPCA(n_components=3)
     for x in X:
-        single.update(x)
+        single.learn_one(x)
     np.testing.assert_array_equal(single.components_, batch.components_)
     np.testing.assert_array_equal(single.mean_, batch.mean_)
 
@@ -70,7 +70,7 @@ def test_single_sample_path_equals_the_batch_path():
 def test_pickle_round_trip_continues_identically():
     rng = np.random.default_rng(2)
     X = rng.normal(size=(400, 6))
-    a = CCIPCA(2).partial_fit(X[:200])
+    a = CCIPCA(n_components=2).partial_fit(X[:200])
     b = pickle.loads(pickle.dumps(a))
     a.partial_fit(X[200:])
     b.partial_fit(X[200:])
@@ -78,15 +78,15 @@ def test_pickle_round_trip_continues_identically():
 
 
 def test_bad_input_is_refused_and_leaves_the_estimates_unchanged():
-    pca = CCIPCA(2).fit(np.random.default_rng(0).normal(size=(50, 4)))
+    pca = CCIPCA(n_components=2).fit(np.random.default_rng(0).normal(size=(50, 4)))
     before = pca.components_.copy()
     with pytest.raises(ValueError, match="NaN"):
         pca.partial_fit(np.full((3, 4), np.nan))
     with pytest.raises(ValueError, match="4 values"):
-        pca.update([1.0, 2.0])
+        pca.learn_one([1.0, 2.0])
     with pytest.raises(ValueError, match="expecting 4 features"):
         pca.transform(np.zeros((1, 3)))
     with pytest.raises(ValueError, match="n_components"):
-        CCIPCA(9).fit(np.zeros((5, 4)))
+        CCIPCA(n_components=9).fit(np.zeros((5, 4)))
     np.testing.assert_array_equal(pca.components_, before)
     assert pca.n_samples_seen_ == 50

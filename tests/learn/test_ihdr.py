@@ -78,7 +78,7 @@ def test_predict_then_learn_equals_the_single_sample_loop():
     got = []
     for i, (x, t) in enumerate(zip(X, y, strict=True)):
         got.append(single.predict_one(x)[0] if i else 0.0)
-        single.update(x, t)
+        single.learn_one(x, t)
     np.testing.assert_array_equal(batch, np.array(got))
 
 
@@ -136,11 +136,11 @@ def test_bad_single_samples_raise_and_leave_the_tree_unchanged(cross_model):
     model = pickle.loads(pickle.dumps(model))
     before = _bytes(model)
     with pytest.raises(ValueError, match="not a finite number: x\\[1\\]"):
-        model.update([0.0, np.nan], 1.0)
+        model.learn_one([0.0, np.nan], 1.0)
     with pytest.raises(ValueError, match="vector of 2 values"):
-        model.update([0.0, 1.0, 2.0], 1.0)
+        model.learn_one([0.0, 1.0, 2.0], 1.0)
     with pytest.raises(ValueError, match="y must be a vector of 1 values"):
-        model.update([0.0, 1.0], [1.0, 2.0])
+        model.learn_one([0.0, 1.0], [1.0, 2.0])
     with pytest.raises(ValueError, match="not a finite number"):
         model.predict_one([np.inf, 0.0])
     assert _bytes(model) == before

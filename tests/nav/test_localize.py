@@ -9,7 +9,8 @@ from dav.nav.localize import Noise, PoseFilter
 from dav.world import parse_world
 from dav.world.beacons import observe_beacons
 from dav.world.laser import Laser
-from dav.world.sim import Limits, Simulator
+from dav.world.robot import Limits, RobotSpec
+from dav.world.sim import Simulator
 
 HALL = """\
 name: hall
@@ -21,7 +22,9 @@ start: [4.0, 3.0, 0.0]
 
 
 def test_beacons_are_seen_in_range_and_view_only():
-    sim = Simulator(parse_world(HALL), laser=Laser(noise_sd=0.0), seed=0)
+    sim = Simulator(
+        parse_world(HALL), robot=RobotSpec.dav().with_(laser=Laser(noise_sd=0.0)), seed=0
+    )
     obs = observe_beacons(sim, sigma_range=0.0, sigma_bearing=0.0)
     # Facing +x from (4, 3): (10, 0), (20, 0), (20, 7), (20, 14), (10, 14) are in front.
     want = sorted(
@@ -35,9 +38,10 @@ def test_filter_error_stays_bounded_while_odometry_drifts():
     sim = Simulator(
         world,
         encoder_noise=0.2,
-        laser=Laser(noise_sd=0.0),
+        robot=RobotSpec.dav().with_(
+            laser=Laser(noise_sd=0.0), limits=Limits(accel=5.0, alpha=10.0)
+        ),
         seed=4,
-        limits=Limits(accel=5.0, alpha=10.0),
     )
     ekf = PoseFilter(world.start, world.landmarks, Noise(velocity=0.1, turn=0.1))
     odo_errors, ekf_errors = [], []

@@ -8,14 +8,14 @@ import pytest
 from typer.testing import CliRunner
 
 from dav.cli import app
-from dav.experiments import attention
 from dav.learn import IHDRRegressor
+from dav.nav import presets
 from dav.nav.drive import drive
 from dav.nav.navigator import Brain
 from dav.persist import BrainFileError
-from dav.teach.oracle import Oracle
 from dav.world import parse_world
 from dav.world.laser import Laser
+from dav.world.robot import RobotSpec
 from dav.world.sim import Simulator
 
 RING = """\
@@ -25,7 +25,7 @@ walls: [[[0, 0], [16, 0], [16, 12], [0, 12], [0, 0]], [[3, 3], [13, 3], [13, 9],
 start: [5.0, 1.5, 0.0]
 goals: {far: [11.0, 10.5]}
 """
-TEACHER = Oracle(tolerance_v=0.15, tolerance_omega=0.2)
+TEACHER = presets.goal_teacher()
 
 
 @pytest.fixture(scope="module")
@@ -33,8 +33,10 @@ def taught():
     """A navigation brain taught for 150 s in the ring as the attention experiment teaches one
     (its brain and its teacher)."""
     world = parse_world(RING, "ring.yaml")
-    brain = attention.new_brain(attention.THRESHOLD)
-    result = drive(Simulator(world, seed=0), brain, seconds=150, teacher=attention.TEACHER)
+    brain = presets.avoidance_brain()
+    result = drive(
+        Simulator(world, seed=0), brain, seconds=150, teacher=presets.avoidance_teacher()
+    )
     return world, brain, result
 
 
@@ -54,7 +56,7 @@ def test_a_taught_brain_drives_on_its_own_and_an_untaught_one_does_not(taught):
 
 def test_the_teacher_intervenes_only_when_the_robot_is_wrong():
     world = parse_world(RING)
-    sim = Simulator(world, laser=Laser(noise_sd=0.0), seed=0)
+    sim = Simulator(world, robot=RobotSpec.dav().with_(laser=Laser(noise_sd=0.0)), seed=0)
     scan = sim.reset().scan
     good = TEACHER.action(scan, sim.laser.bearings, sim.laser.max_range, 0.0)
     assert good[0] > 0  # a free corridor ahead: it drives
@@ -121,12 +123,12 @@ def test_while_settling_every_sample_is_recalled_with_the_statistics_of_now():
             for scan, v, h, y in data:
                 _, z, _ = brain.features(scan, v, h)
                 brain.context.update(z, v, h)
-                brain.tree.update(brain.features(scan, v, h)[0], y)
+                brain.tree.learn_one(brain.features(scan, v, h)[0], y)
                 brain.samples += 1
         else:
             for scan, v, h, y in data:
-                brain.learn(scan, v, h, y)
-        recalled = [np.allclose(brain.act(brain.features(s, v, h)[0]), y) for s, v, h, y in data]
+                brain.learn_one(scan, v, h, y)
+        recalled = [np.allclose(brain.predict_one(s, v, h), y) for s, v, h, y in data]
         assert all(recalled) if exact else np.mean(recalled) < 0.9
 
 
@@ -134,13 +136,13 @@ def test_after_settling_the_statistics_are_held_and_the_early_samples_dropped(tm
     data = list(_samples(60, seed=1))
     brain = Brain(tree=IHDRRegressor(n_f=16, leaf_model="nn"), settle=40)
     for scan, v, h, y in data[:30]:
-        brain.learn(scan, v, h, y)
+        brain.learn_one(scan, v, h, y)
     assert not brain.settled and len(brain.early) == 30
     brain.save(tmp_path / "half.dav")  # saved while settling: resumes where it was
     resumed = Brain.load(tmp_path / "half.dav")
     for b in (brain, resumed):
         for scan, v, h, y in data[30:]:
-            b.learn(scan, v, h, y)
+            b.learn_one(scan, v, h, y)
     assert brain.settled and brain.early == [] and resumed.early == []
     assert brain.context.parts["r"].n == 40  # learned from the first 40 samples only
     x = brain.features(data[0][0], data[0][1], 0.0)[0]
@@ -152,12 +154,12 @@ def test_a_bad_action_is_refused_and_nothing_learned_is_lost():
     brain = Brain(tree=IHDRRegressor(n_f=16, leaf_model="nn"), settle=10)
     data = list(_samples(5))
     for scan, v, h, y in data:
-        brain.learn(scan, v, h, y)
+        brain.learn_one(scan, v, h, y)
     before = (brain.samples, len(brain.early), brain.context.parts["r"].n)
     with pytest.raises(ValueError, match="finite"):
-        brain.learn(data[0][0], data[0][1], 0.0, (np.nan, 0.0))
+        brain.learn_one(data[0][0], data[0][1], 0.0, (np.nan, 0.0))
     with pytest.raises(ValueError, match=r"a scan must have shape \(361,\), got \(10,\)"):
-        brain.learn(data[0][0][:10], data[0][1], 0.0, (0.5, 0.0))
+        brain.learn_one(data[0][0][:10], data[0][1], 0.0, (0.5, 0.0))
     assert (brain.samples, len(brain.early), brain.context.parts["r"].n) == before
 
 
@@ -172,7 +174,7 @@ def test_a_brain_with_a_reach_senses_nothing_beyond_it(tmp_path):
     full = Brain(tree=IHDRRegressor(n_f=16, leaf_model="nn"), settle=20)
     for brain in (cut, full):
         for scan, v, h, y in data:
-            brain.learn(scan, v, h, y)
+            brain.learn_one(scan, v, h, y)
     x1, z1, _ = cut.features(open_room, (0.5, 0.0), 1.0)
     x2, _, _ = cut.features(other_room, (0.5, 0.0), 1.0)
     np.testing.assert_array_equal(x1, x2)

@@ -10,6 +10,7 @@ from dav.nav.planner import CostWeights, GridPlanner, HeadingSmoother, repulsion
 from dav.world import parse_world
 from dav.world.grid import rasterise
 from dav.world.laser import Laser
+from dav.world.robot import RobotSpec
 from dav.world.sim import Simulator
 
 DIRS = [(1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1)]
@@ -153,7 +154,7 @@ def test_replanning_never_walks_into_a_newly_seen_obstacle():
     rows, cols = planner.grid.cell_of(before)
     assert truth[rows, cols].any()  # the prior plan runs through the unknown wall
     laser = Laser(noise_sd=0.0)
-    scan = Simulator(world, laser=laser, seed=0).reset().scan
+    scan = Simulator(world, robot=RobotSpec.dav().with_(laser=laser), seed=0).reset().scan
     assert planner.observe(pose, scan, laser.bearings, laser.max_range) > 0
     assert planner.obstructed(pose, 15.0)
     planner.replan(pose, scan, laser.bearings, 15.0)

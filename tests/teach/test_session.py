@@ -63,7 +63,7 @@ def test_a_reward_reaches_the_value_system_and_changes_the_choice():
     z0 = np.full(361, 3.0)
     for i in range(40):  # neighbouring contexts, two different actions
         z = z0 + rng.normal(0, 0.05, 361)
-        brain.learn(z, (0.5, 0.0), 0.0, (0.8, 0.3) if i % 2 else (0.8, -0.3))
+        brain.learn_one(z, (0.5, 0.0), 0.0, (0.8, 0.3) if i % 2 else (0.8, -0.3))
     x = brain.features(z0, (0.5, 0.0), 0.0)[0]
     action, primed = brain.decide(x)
     assert action == pytest.approx(brain.tree.predict_one(x))  # no reward: the tree's estimate
@@ -98,7 +98,7 @@ def test_replace_outputs_makes_an_imposed_action_override_the_stored_one():
     for replace, expected in [(True, 9.0), (False, 5.0)]:
         m = IHDRRegressor(vq_radius=0.2, replace_outputs=replace)
         m.partial_fit(spread, np.zeros(4))
-        m.update(x, 1.0).update(x + 1e-4, 9.0)
+        m.learn_one(x, 1.0).learn_one(x + 1e-4, 9.0)
         assert m.retrieve(x, 1)[0].y[0] == pytest.approx(expected)
 
 

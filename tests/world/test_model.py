@@ -50,11 +50,14 @@ def test_bad_worlds_are_named_by_file_line_and_key(change, match):
         parse_world(BOX.replace(*change), "box.yaml")
 
 
-def test_a_start_inside_an_obstacle_is_refused(tmp_path):
+def test_a_start_inside_an_obstacle_is_refused_when_loading(tmp_path):
     path = tmp_path / "bad.yaml"
     path.write_text(BOX.replace("start: [2.0, 1.5, 0.0]", "start: [6.5, 2.5, 0.0]"))
-    with pytest.raises(WorldError, match=r"bad.yaml: start: the footprint at \(6.5, 2.5, 0.0\)"):
-        Simulator(load_world(path))
+    with pytest.raises(WorldError, match=r"bad.yaml:6: start: .* at \(6.5, 2.5, 0.0\) touches"):
+        load_world(path)
+    # ... and by the simulator, for a pose given at run time
+    with pytest.raises(WorldError, match=r"box.yaml: start: the footprint at \(6.5, 2.5, 0.0\)"):
+        Simulator(parse_world(BOX, "box.yaml")).reset((6.5, 2.5, 0.0))
 
 
 def test_every_builtin_world_loads_and_its_start_is_free():
@@ -116,7 +119,8 @@ def test_ros_map_server_maps_are_read(tmp_path):
         "image: map.pgm\nresolution: 0.05\norigin: [-1.0, -2.0, 0.0]\nnegate: 0\n"
         "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
     )
-    grid = read_ros_map(tmp_path / "map.yaml")
+    grid, unknown = read_ros_map(tmp_path / "map.yaml")
+    assert unknown == 0
     assert grid.shape == (20, 30) and grid.origin == (-1.0, -2.0)
     assert grid.occupied[19, :].all() and grid.occupied[:, 29].all()
     assert grid.occupied.sum() == 30 + 20 - 1
@@ -130,3 +134,71 @@ def test_ros_map_errors_name_the_key(tmp_path):
     (tmp_path / "m.yaml").write_text("image: missing.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n")
     with pytest.raises(WorldError, match="image: cannot read"):
         load_world(tmp_path / "m.yaml")
+
+
+def test_unknown_cells_of_a_ros_map_are_solid_not_free(tmp_path):
+    pixels = np.full((20, 30), 254, dtype=np.uint8)  # free: p = 1/255 < free_thresh
+    pixels[5:10, 10:20] = 205  # map_saver's unknown grey: p = 0.196..0.65
+    pixels[0, 0] = 0  # one occupied cell
+    Image.fromarray(pixels).save(tmp_path / "map.pgm")
+    (tmp_path / "map.yaml").write_text(
+        "image: map.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
+    grid, unknown = read_ros_map(tmp_path / "map.yaml")
+    assert unknown == 50
+    assert grid.occupied.sum() == 51
+    # image rows 5-9 are grid rows 10-14 (grid row 0 is the image's bottom row)
+    assert grid.occupied[10:15, 10:20].all() and not grid.occupied[9, 10]
+    world = load_world(tmp_path / "map.yaml")
+    assert world.meta["ros_map"]["unknown_cells"] == 50
+    # The world's walls enclose the unknown region (rows 10-14, columns 10-19) on every side.
+    back = rasterise(world, 0.1).occupied
+    assert back[9:11, 15].any() and back[14:16, 15].any()  # bottom and top edges
+    assert back[12, 9:11].any() and back[12, 19:21].any()  # left and right edges
+    assert not back[5, 5] and not back[12, 5]
+    (tmp_path / "bad.yaml").write_text(
+        "image: map.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nfree_thresh: 0.9\n"
+    )
+    with pytest.raises(WorldError, match="free_thresh"):
+        load_world(tmp_path / "bad.yaml")
+
+
+BLOCKED = """\
+name: blocked
+size: [10.0, 6.0]
+walls: [[[0, 0], [10, 0], [10, 6], [0, 6], [0, 0]]]
+obstacles:
+  - {{polygon: [[4, 2], [6, 2], [6, 4], [4, 4]], known: false}}
+start: {start}
+goals: {{G1: {goal}}}
+"""
+
+
+@pytest.mark.parametrize(
+    ("start", "goal", "key", "line"),
+    [
+        ("[3.8, 3.0, 0.0]", "[8, 3]", "start", 6),  # the front of the 0.7 m square is inside
+        ("[0.2, 3.0, 0.0]", "[8, 3]", "start", 6),  # through the wall
+        ("[2.0, 3.0, 0.0]", "[6.2, 3.0]", "goals.G1", 7),  # 0.2 m from the unknown box
+        ("[2.0, 3.0, 0.0]", "[9.8, 3.0]", "goals.G1", 7),  # 0.2 m from the wall
+    ],
+)
+def test_a_start_or_goal_the_robot_cannot_stand_at_is_refused(tmp_path, start, goal, key, line):
+    path = tmp_path / "w.yaml"
+    path.write_text(BLOCKED.format(start=start, goal=goal))
+    with pytest.raises(WorldError, match=rf"w.yaml:{line}: {key}: .*wall or an obstacle"):
+        load_world(path)
+
+
+def test_a_start_and_goal_with_room_are_accepted_and_the_robot_is_the_worlds_own(tmp_path):
+    path = tmp_path / "w.yaml"
+    path.write_text(BLOCKED.format(start="[3.5, 3.0, 0.0]", goal="[6.5, 3.0]"))
+    assert load_world(path).start == (3.5, 3.0, 0.0)  # 0.15 m of room in front
+    # The same start is too close for Dav but not for a robot declared smaller...
+    text = BLOCKED.format(start="[3.7, 3.0, 0.0]", goal="[8, 3]")
+    with pytest.raises(WorldError, match="dav footprint"):
+        parse_world(text, "w.yaml")
+    assert parse_world(text + "meta: {robot: jackal}\n", "w.yaml").start[0] == 3.7
+    with pytest.raises(WorldError, match="meta.robot: unknown robot 'r2d2'"):
+        parse_world(text + "meta: {robot: r2d2}\n", "w.yaml")

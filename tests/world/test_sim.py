@@ -2,14 +2,13 @@
 
 import math
 
-import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
 
 from dav.world import WorldError, parse_world
 from dav.world.laser import Laser
-from dav.world.sim import Limits, Simulator
+from dav.world.robot import Limits, RobotSpec
+from dav.world.sim import Simulator
 
 BOX = """\
 name: box
@@ -20,10 +19,12 @@ goals: {G1: [9.0, 3.0]}
 """
 
 
-def sim(text=BOX, **kw):
-    kw.setdefault("laser", Laser(noise_sd=0.0))
-    kw.setdefault("encoder_noise", 0.0)
-    return Simulator(parse_world(text, "box.yaml"), seed=0, **kw)
+def sim(text=BOX, encoder_noise=0.0, **body):
+    body.setdefault("laser", Laser(noise_sd=0.0))
+    robot = RobotSpec.dav().with_(**body)
+    return Simulator(
+        parse_world(text, "box.yaml"), robot=robot, encoder_noise=encoder_noise, seed=0
+    )
 
 
 def test_scan_ranges_match_hand_computed_distances_in_a_box():
@@ -155,22 +156,3 @@ def test_same_seed_same_run():
         ra, rb = a.step((0.3, 0.1)), b.step((0.3, 0.1))
     np.testing.assert_array_equal(ra.scan, rb.scan)
     np.testing.assert_array_equal(ra.odometry, rb.odometry)
-
-
-def test_navigate_env_passes_the_gymnasium_checker_and_renders():
-    env = gym.make("dav/Navigate-v0", world=parse_world(BOX), render_mode="rgb_array")
-    check_env(env.unwrapped, skip_render_check=False)
-    obs, info = env.reset(seed=5)
-    assert obs["scan"].shape == (361,)
-    assert obs["heading"][0] == pytest.approx(math.atan2(1.5, 7.0))
-    frame = env.render()
-    assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8
-    total = 0.0
-    for _ in range(200):
-        obs, reward, terminated, truncated, info = env.step(
-            np.array([1.0, 0.6 * obs["heading"][0]])
-        )
-        total += reward
-        if terminated:
-            break
-    assert info["arrived"] and total > 10.0

@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::amnesic::{Amnesic, AmnesicMean};
 use crate::linalg::{axpy, dot};
+use crate::Error;
 
 /// Incremental estimate of the k dominant eigenvectors of a stream's covariance.
 ///
@@ -25,6 +26,33 @@ pub struct Ccipca {
 }
 
 impl Ccipca {
+    /// An estimator of `k` components of `dim`-vectors; 1 <= k <= dim.
+    pub fn try_new(dim: usize, k: usize, schedule: Amnesic) -> Result<Self, Error> {
+        if dim == 0 || k == 0 || k > dim {
+            return Err(Error::InvalidParameter(format!(
+                "CCIPCA needs 1 <= k <= dim, got k = {k}, dim = {dim}"
+            )));
+        }
+        Ok(Ccipca::new(dim, k, schedule))
+    }
+
+    /// Checks that the arrays have the sizes `dim` and `k` say (a decoded state may not).
+    pub fn check(&self) -> Result<(), Error> {
+        let ok = self.dim > 0
+            && (1..=self.dim).contains(&self.k)
+            && self.mean.mean.len() == self.dim
+            && self.v.len() == self.k * self.dim
+            && self.norm2.len() == self.k;
+        if ok {
+            Ok(())
+        } else {
+            Err(Error::Format(format!(
+                "inconsistent CCIPCA state (dim {}, k {})",
+                self.dim, self.k
+            )))
+        }
+    }
+
     pub fn new(dim: usize, k: usize, schedule: Amnesic) -> Self {
         Ccipca {
             dim,

@@ -17,6 +17,18 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 
+/// The values of a C-contiguous matrix with `cols` columns, or a ValueError naming `what`.
+fn matrix<'a>(a: &'a PyReadonlyArray2<'_, f64>, cols: usize, what: &str) -> PyResult<&'a [f64]> {
+    let shape = a.shape();
+    if shape[1] != cols {
+        return Err(PyValueError::new_err(format!(
+            "{what} must have {cols} columns, got {}",
+            shape[1]
+        )));
+    }
+    slice2(a, what)
+}
+
 fn err(e: Error) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
@@ -55,6 +67,9 @@ struct AmnesicStats {
 impl AmnesicStats {
     #[new]
     fn new(dim: usize, n1: f64, n2: f64, b: f64, d: f64) -> PyResult<Self> {
+        if dim == 0 {
+            return Err(PyValueError::new_err("dim must be at least 1"));
+        }
         Ok(AmnesicStats {
             inner: AmnesicScatter::new(dim),
             schedule: schedule(n1, n2, b, d)?,
@@ -62,7 +77,8 @@ impl AmnesicStats {
     }
 
     fn update_many(&mut self, xs: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
-        for row in slice2(&xs, "X")?.chunks(self.inner.mean.mean.len().max(1)) {
+        let dim = self.inner.mean.mean.len();
+        for row in matrix(&xs, dim, "X")?.chunks(dim) {
             self.inner.update(row, &self.schedule);
         }
         Ok(())
@@ -97,15 +113,15 @@ impl CcipcaCore {
     #[new]
     fn new(dim: usize, k: usize, n1: f64, n2: f64, b: f64, d: f64) -> PyResult<Self> {
         Ok(CcipcaCore {
-            inner: Ccipca::new(dim, k, schedule(n1, n2, b, d)?),
+            inner: Ccipca::try_new(dim, k, schedule(n1, n2, b, d)?).map_err(err)?,
             scratch: Vec::new(),
         })
     }
 
     /// Learns the rows of X (already validated by the Python layer).
     fn update_many(&mut self, py: Python<'_>, xs: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
-        let data = slice2(&xs, "X")?;
         let dim = self.inner.dim;
+        let data = matrix(&xs, dim, "X")?;
         let CcipcaCore { inner, scratch } = self;
         py.detach(|| {
             for row in data.chunks(dim) {
@@ -117,6 +133,13 @@ impl CcipcaCore {
 
     fn update_one(&mut self, x: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
         let x = slice1(&x, "x")?;
+        if x.len() != self.inner.dim {
+            return Err(PyValueError::new_err(format!(
+                "x must have {} values, got {}",
+                self.inner.dim,
+                x.len()
+            )));
+        }
         self.inner.update(x, &mut self.scratch);
         Ok(())
     }
@@ -141,6 +164,7 @@ impl CcipcaCore {
     fn from_bytes(data: &[u8]) -> PyResult<Self> {
         let inner: Ccipca =
             postcard::from_bytes(data).map_err(|e| err(Error::Format(e.to_string())))?;
+        inner.check().map_err(err)?;
         Ok(CcipcaCore {
             inner,
             scratch: Vec::new(),
@@ -157,6 +181,62 @@ impl CcipcaCore {
     }
 }
 
+fn leaf_model_name(m: LeafModel) -> &'static str {
+    match m {
+        LeafModel::Lwr => "lwr",
+        LeafModel::NearestNeighbour => "nn",
+    }
+}
+
+/// `IhdrParams` from the defaults and the named values of `params`; an unknown name or a
+/// value of the wrong type is a ValueError naming the parameter.
+fn ihdr_params(params: Option<&Bound<'_, PyDict>>) -> PyResult<IhdrParams> {
+    let mut p = IhdrParams::default();
+    let Some(params) = params else {
+        return Ok(p);
+    };
+    for (key, value) in params.iter() {
+        let name: String = key.extract()?;
+        let bad = |e: PyErr| PyValueError::new_err(format!("{name}: {e}"));
+        match name.as_str() {
+            "q" => p.q = value.extract().map_err(bad)?,
+            "n_f" => p.n_f = value.extract().map_err(bad)?,
+            "w_x" => p.w_x = value.extract().map_err(bad)?,
+            "n_s" => p.n_s = value.extract().map_err(bad)?,
+            "rho2" => p.rho2 = value.extract().map_err(bad)?,
+            "new_cluster_distance" => p.new_cluster_distance = value.extract().map_err(bad)?,
+            "vq_radius" => p.vq_radius = value.extract().map_err(bad)?,
+            "replace_outputs" => p.replace_outputs = value.extract().map_err(bad)?,
+            "denoise" => p.denoise = value.extract().map_err(bad)?,
+            "n_q" => p.n_q = value.extract().map_err(bad)?,
+            "lwr_neighbours" => p.lwr_neighbours = value.extract().map_err(bad)?,
+            "h_t" => p.h_t = value.extract().map_err(bad)?,
+            "ridge" => p.ridge = value.extract().map_err(bad)?,
+            "leaf_model" => {
+                p.leaf_model = match value.extract::<String>().map_err(bad)?.as_str() {
+                    "lwr" => LeafModel::Lwr,
+                    "nn" => LeafModel::NearestNeighbour,
+                    other => {
+                        return Err(PyValueError::new_err(format!(
+                            "leaf_model must be 'lwr' or 'nn', got {other:?}"
+                        )))
+                    }
+                }
+            }
+            "amnesic" => {
+                let (n1, n2, b, d): (f64, f64, f64, f64) = value.extract().map_err(bad)?;
+                p.amnesic = schedule(n1, n2, b, d)?;
+            }
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "unknown IHDR parameter {other:?}"
+                )))
+            }
+        }
+    }
+    Ok(p)
+}
+
 /// An IHDR tree (appendix A).
 #[pyclass(module = "dav._core")]
 struct IhdrCore {
@@ -165,61 +245,38 @@ struct IhdrCore {
 
 #[pymethods]
 impl IhdrCore {
+    /// A tree for `dim_x` inputs and `dim_y` outputs; `params` names any of the fields of
+    /// `IhdrParams` (the rest keep their defaults, `default_params()`).
     #[new]
-    #[pyo3(signature = (dim_x, dim_y, q, n_f, w_x, n_s, rho2, new_cluster_distance, vq_radius,
-                        replace_outputs, denoise, leaf_model, n_q, lwr_neighbours, h_t, ridge, n1, n2, b, d))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        dim_x: usize,
-        dim_y: usize,
-        q: usize,
-        n_f: usize,
-        w_x: f64,
-        n_s: f64,
-        rho2: Option<f64>,
-        new_cluster_distance: f64,
-        vq_radius: f64,
-        replace_outputs: bool,
-        denoise: f64,
-        leaf_model: &str,
-        n_q: usize,
-        lwr_neighbours: usize,
-        h_t: f64,
-        ridge: f64,
-        n1: f64,
-        n2: f64,
-        b: f64,
-        d: f64,
-    ) -> PyResult<Self> {
-        let leaf_model = match leaf_model {
-            "lwr" => LeafModel::Lwr,
-            "nn" => LeafModel::NearestNeighbour,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "leaf_model must be 'lwr' or 'nn', got {other:?}"
-                )))
-            }
-        };
-        let params = IhdrParams {
-            q,
-            n_f,
-            w_x,
-            n_s,
-            rho2,
-            new_cluster_distance,
-            vq_radius,
-            replace_outputs,
-            denoise,
-            leaf_model,
-            n_q,
-            lwr_neighbours,
-            h_t,
-            ridge,
-            amnesic: schedule(n1, n2, b, d)?,
-        };
+    #[pyo3(signature = (dim_x, dim_y, params=None))]
+    fn new(dim_x: usize, dim_y: usize, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         Ok(IhdrCore {
-            tree: Tree::new(dim_x, dim_y, params).map_err(err)?,
+            tree: Tree::new(dim_x, dim_y, ihdr_params(params)?).map_err(err)?,
         })
+    }
+
+    /// Every parameter's default, by name (`amnesic` as (n1, n2, b, d)).
+    #[staticmethod]
+    fn default_params(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        let p = IhdrParams::default();
+        let d = PyDict::new(py);
+        d.set_item("q", p.q)?;
+        d.set_item("n_f", p.n_f)?;
+        d.set_item("w_x", p.w_x)?;
+        d.set_item("n_s", p.n_s)?;
+        d.set_item("rho2", p.rho2)?;
+        d.set_item("new_cluster_distance", p.new_cluster_distance)?;
+        d.set_item("vq_radius", p.vq_radius)?;
+        d.set_item("replace_outputs", p.replace_outputs)?;
+        d.set_item("denoise", p.denoise)?;
+        d.set_item("leaf_model", leaf_model_name(p.leaf_model))?;
+        d.set_item("n_q", p.n_q)?;
+        d.set_item("lwr_neighbours", p.lwr_neighbours)?;
+        d.set_item("h_t", p.h_t)?;
+        d.set_item("ridge", p.ridge)?;
+        let a = p.amnesic;
+        d.set_item("amnesic", (a.n1, a.n2, a.b, a.d))?;
+        Ok(d)
     }
 
     fn add_patterns(
@@ -228,7 +285,8 @@ impl IhdrCore {
         xs: PyReadonlyArray2<'_, f64>,
         ys: PyReadonlyArray2<'_, f64>,
     ) -> PyResult<()> {
-        let (xs, ys) = (slice2(&xs, "X")?, slice2(&ys, "y")?);
+        let (dx, dy) = (self.tree.dim_x, self.tree.dim_y);
+        let (xs, ys) = (matrix(&xs, dx, "X")?, matrix(&ys, dy, "y")?);
         let tree = &mut self.tree;
         py.detach(|| tree.add_patterns(xs, ys)).map_err(err)
     }
@@ -240,8 +298,8 @@ impl IhdrCore {
         xs: PyReadonlyArray2<'py, f64>,
         ys: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let (xs, ys) = (slice2(&xs, "X")?, slice2(&ys, "y")?);
-        let dy = self.tree.dim_y;
+        let (dx, dy) = (self.tree.dim_x, self.tree.dim_y);
+        let (xs, ys) = (matrix(&xs, dx, "X")?, matrix(&ys, dy, "y")?);
         let n = ys.len() / dy;
         let mut out = vec![0.0; n * dy];
         let tree = &mut self.tree;
@@ -265,13 +323,8 @@ impl IhdrCore {
         py: Python<'py>,
         xs: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let data = slice2(&xs, "X")?;
         let (dx, dy) = (self.tree.dim_x, self.tree.dim_y);
-        if data.len() % dx != 0 {
-            return Err(PyValueError::new_err(format!(
-                "X rows must have {dx} values"
-            )));
-        }
+        let data = matrix(&xs, dx, "X")?;
         let n = data.len() / dx;
         let mut out = vec![0.0; n * dy];
         let tree = &self.tree;
@@ -572,6 +625,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<AmnesicStats>()?;
     m.add_class::<CcipcaCore>()?;
     m.add_class::<IhdrCore>()?;
+    m.add("IHDR_FORMAT_VERSION", dav_core::ihdr::FORMAT_VERSION)?;
     m.add_class::<SegmentIndexCore>()?;
     m.add_class::<GridPlannerCore>()?;
     Ok(())

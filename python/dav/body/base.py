@@ -32,6 +32,8 @@ from functools import cached_property
 
 import numpy as np
 
+from dav.geometry import wrap
+
 
 @dataclass(frozen=True)
 class CasterBase:
@@ -87,7 +89,7 @@ class CasterBase:
             for _ in range(n):
                 mid = ph + 0.5 * h * ((-math.sin(ph) * vpx + math.cos(ph) * vpy) / self.b - w)
                 ph += h * ((-math.sin(mid) * vpx + math.cos(mid) * vpy) / self.b - w)
-            out[i] = math.remainder(ph, math.tau)
+            out[i] = wrap(ph)
         return out
 
     def body_velocity(self, phi: np.ndarray, q_dot: np.ndarray) -> np.ndarray:

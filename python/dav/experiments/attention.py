@@ -16,135 +16,17 @@ import math
 
 import numpy as np
 
+from dav.experiments.lessons import teach
 from dav.experiments.parallel import map_runs
 from dav.experiments.runner import Context, Report
-from dav.learn import IHDRRegressor
-from dav.nav.context import Context as ContextVector
+from dav.geometry import wrap
 from dav.nav.drive import drive
-from dav.nav.dwa import DynamicWindow
-from dav.nav.navigator import Brain, relative
-from dav.nav.planner import CostWeights, GridPlanner, HeadingSmoother
+from dav.nav.navigator import Brain
+from dav.nav.presets import THRESHOLD, new_brain
 from dav.plotting import figure, save
-from dav.teach.oracle import Oracle
 from dav.world import load_world
 from dav.world.draw import draw_trajectory, draw_world
-from dav.world.grid import rasterise
 from dav.world.sim import Simulator
-
-THRESHOLD = 2.0  # T of eq. 5.5, metres (the thesis gives none)
-# Teaching obstacle avoidance, the teacher keeps 0.5 m between the robot and what it sees (the
-# oracle's default is 0.2 m): the thesis's trainers had to keep objects away from the laser's
-# blind spots beside the robot (5.6), and a tree's actions are never exactly the teacher's, so
-# the room the teacher leaves is the room the tree has to err in: over 40 starts, success 0.17
-# with a 0.2 m teacher against 0.97 with 0.5 m (`bench/attention_levers.py`).
-# Its brains are not told the heading, so it turns on the spot towards the open side, never
-# towards a heading they cannot see (success 0.92 instead of 0.97 at seed 0 when it did).
-TEACHER = Oracle(tolerance_v=0.15, tolerance_omega=0.2, margin=0.5, turn_to_heading=False)
-# Teaching goal-directed navigation, it keeps the default 0.2 m: goals lie near obstacles
-# (Fig. 5.11), and a brain taught with 0.5 m stalls short of them (navigate, seeds 0-7: 5 of
-# 32 goals, against 32 of 32; `bench/navigate_levers.py`).
-GOAL_TEACHER = Oracle(tolerance_v=0.15, tolerance_omega=0.2)
-VELOCITY_WEIGHT = 0.2  # of the context's velocity part (eq. 5.1 weighs every part alike)
-
-
-def new_brain(attention: float | None, reach: float | None = None) -> Brain:
-    """A navigation brain: nearest-prototype leaves, because a teacher's actions are
-    multimodal (an obstacle can be passed on either side) and a local regression would average
-    the two ways into the obstacle; the thesis's retrieval likewise picks one primed context.
-    The velocity part of the context weighs 0.2: at eq. 5.1's weight of 1 the velocity counts
-    as much as the whole scan and the tree tends to go on doing what it does (success over 40
-    starts 0.82 at 1, 0.97 at 0.2, ``bench/attention_levers.py``), as on the wall-following
-    loop. ``reach`` cuts the readings the brain senses (see :func:`brain_with_headings`)."""
-    context = ContextVector(weights={"v": VELOCITY_WEIGHT})
-    tree = IHDRRegressor(n_f=32, leaf_model="nn")
-    return Brain(tree=tree, attention=attention, context=context, reach=reach)
-
-
-def teach(
-    brains: list[Brain],
-    ctx: Context,
-    samples: int,
-    give_heading: bool = False,
-    body: dict | None = None,
-    teacher: Oracle = TEACHER,
-) -> dict[str, list]:
-    """Teaches on every scene in turn until ``samples`` actions have been imposed.
-
-    The first brain drives (it performs while it learns); the teacher intervenes when its
-    action is unsafe or off the mark, and every brain learns each imposed action, so both trees
-    see the same labelled samples, gathered where the driving brain's own mistakes lead (as
-    the thesis's trainers corrected the robot). The teacher steers towards the scene's goal
-    along the planner's heading; the brains are told that heading only with ``give_heading``
-    (Example 1 learns obstacle avoidance alone, without goal headings: Example 3 adds them).
-    ``body`` passes another footprint and limits to the simulator (with a matching teacher).
-    Returns the labelled samples (raw scans, velocities, headings as the brains saw them,
-    actions) for the cross-validation.
-    """
-    world = load_world("scenarios-16")
-    planner = GridPlanner(rasterise(world, 0.1), CostWeights(beta=1.0, delta=0.05))
-    scenes = world.meta["scenarios"]
-    log = {"scan": [], "velocity": [], "heading": [], "action": []}
-    episode = 0
-    while len(log["action"]) < samples:
-        scene = scenes[episode % len(scenes)]
-        goal = world.goals[scene["goal"]]
-        planner.plan(goal)
-        sim = Simulator(world, seed=ctx.seed * 1000 + episode, **(body or {}))
-        result = sim.reset(scene["start"])
-        smoother = HeadingSmoother(10)
-        for _ in range(300):  # at most 30 s a visit
-            if len(log["action"]) >= samples:
-                break
-            planned = planner.heading(result.pose)
-            intent = 0.0 if planned is None else relative(smoother(planned), result.pose[2])
-            heading = intent if give_heading else 0.0
-            velocity = (result.velocity[0], result.velocity[2])
-            x, _, _ = brains[0].features(result.scan, velocity, heading)
-            action = brains[0].act(x)
-            lesson = teacher.intervene(
-                action, result.scan, sim.laser.bearings, sim.laser.max_range, intent, velocity
-            )
-            if lesson is not None:
-                for brain in brains:
-                    brain.learn(result.scan, velocity, heading, lesson)
-                for key, value in zip(log, (result.scan, velocity, heading, lesson), strict=True):
-                    log[key].append(np.asarray(value, dtype=np.float64))
-                action = lesson
-            result = sim.step(action)
-            if math.hypot(*(np.asarray(goal) - result.pose[:2])) < 0.5 or result.collision:
-                break
-        episode += 1
-    return {k: np.array(v) for k, v in log.items()}
-
-
-def brain_with_headings(ctx: Context, bar, teacher: Oracle = GOAL_TEACHER, **options) -> Brain:
-    """A brain taught on scenarios-16 with goal headings in its context (thesis Example 3),
-    as the goal-directed experiments use it: 2,000 samples, 600 with ``--quick``.
-
-    It senses no farther than the attention threshold (``reach`` = T). With nothing nearer
-    than T, eq. 5.5 attends to every reading, and the raw scan of an open room, readings of
-    2-50 m, lies far from all of the 2,000 contexts taught in the narrow scenes (8 of them
-    see nothing within 2 m): the nearest prototype is then chosen by the far walls, not by the
-    heading, and the robot overshoots or circles its goal. Cut at T, every open view is the
-    same and the heading decides: ``navigate`` over seeds 0-7 reached 29 of 32 goals as
-    measured, 32 of 32 cut at T (cut at 4 m: 29, with 3 collisions)."""
-    task = bar.add_task("teaching a brain on scenarios-16 with goal headings", total=1)
-    brain = new_brain(THRESHOLD, reach=THRESHOLD)
-    samples = 600 if ctx.quick else 2000
-    teach([brain], ctx, samples, give_heading=True, teacher=teacher, **options)
-    bar.advance(task)
-    return brain
-
-
-def drivers(brain: Brain, **body) -> dict[str, dict]:
-    """The drivers the navigation experiments compare, as the keyword arguments that make
-    :func:`drive` use each: the learned navigator (``brain``), the dynamic window baseline and
-    the scripted teacher itself (``body``: another footprint and limits for both)."""
-    return {
-        "learned": {"brain": brain},
-        "dwa": {"brain": None, "controller": DynamicWindow(**body)},
-        "oracle": {"brain": None, "controller": Oracle(**body)},
-    }
 
 
 def leave_one_out(log: dict, attention: float | None, bins: int = 10) -> np.ndarray:
@@ -153,14 +35,17 @@ def leave_one_out(log: dict, attention: float | None, bins: int = 10) -> np.ndar
     n = len(log["action"])
     folds = np.array_split(np.arange(n), bins)
     errors = []
+
+    def sample(i: int) -> tuple:
+        return log["scan"][i], log["velocity"][i], log["heading"][i]
+
     for held in folds:
         brain = new_brain(attention)
         train = np.setdiff1d(np.arange(n), held)
         for i in train:
-            brain.learn(log["scan"][i], log["velocity"][i], log["heading"][i], log["action"][i])
+            brain.learn_one(*sample(i), log["action"][i])
         for i in held:
-            x, _, _ = brain.features(log["scan"][i], log["velocity"][i], log["heading"][i])
-            errors.append(np.abs(brain.act(x) - log["action"][i]))
+            errors.append(np.abs(brain.predict_one(*sample(i)) - log["action"][i]))
     return np.mean(errors, axis=0)
 
 
@@ -181,7 +66,7 @@ def free_starts(world, count: int, rng: np.random.Generator) -> list[tuple[float
             + rng.uniform(-0.6, 0.6) * np.array([-u[1], u[0]])
         )
         yaw = math.atan2(u[1], u[0]) + (math.pi if rng.random() < 0.5 else 0.0)
-        pose = (float(p[0]), float(p[1]), math.remainder(yaw + rng.uniform(-0.3, 0.3), math.tau))
+        pose = (float(p[0]), float(p[1]), wrap(yaw + rng.uniform(-0.3, 0.3)))
         if not sim.blocked(np.array(pose)) and sim.index.clearance(pose[0], pose[1], 1.0) > 0.5:
             starts.append(pose)
     return starts
@@ -249,9 +134,12 @@ def run(ctx: Context) -> Report:
         sim.reset(starts[0])
         r = drive(sim, Brain.load(path), seconds=long_run, stop_on_collision=False)
         draw_world(ax, world)
-        draw_trajectory(ax, r.trajectory, lw=0.6)
+        draw_trajectory(ax, r.trajectory, lw=0.6, label="path driven")
+        ax.legend(fontsize=6, loc="lower right")
+        thesis_collisions = {"attention": "0", "no_attention": "2 in 3 min"}[name]
         ax.set_title(
-            f"{name.replace('_', ' ')}: {long_run / 60:.0f} min, {r.collisions} collisions",
+            f"tree {name.replace('_', ' ')}: {long_run / 60:.0f} min, {r.collisions} collisions"
+            f" (thesis: {thesis_collisions})",
             fontsize=8,
         )
         metrics[f"long_run_collisions_{name}"] = r.collisions

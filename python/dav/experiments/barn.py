@@ -11,29 +11,24 @@ follows the grid planner; the dynamic window baseline follows the same planner.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
 
-from dav.experiments.attention import brain_with_headings
+from dav.experiments.lessons import brain_with_headings
 from dav.experiments.parallel import map_runs
 from dav.experiments.runner import Context, Report
+from dav.nav import presets
 from dav.nav.drive import drive
 from dav.nav.dwa import DynamicWindow
 from dav.nav.navigator import Brain
-from dav.nav.planner import CostWeights, GridPlanner
-from dav.teach.oracle import Oracle
+from dav.nav.oracle import Oracle
 from dav.world import load_world
-from dav.world.grid import rasterise
-from dav.world.sim import Footprint, Limits, Simulator
+from dav.world.robot import RobotSpec
+from dav.world.sim import Simulator
 
 BARN = Path(__file__).resolve().parents[4] / "shared" / "benchmarks" / "barn" / "worlds"
-JACKAL = {
-    "footprint": Footprint(0.51, 0.43),
-    "limits": Limits(v_max=2.0, omega_max=math.pi, accel=2.0, alpha=2 * math.pi),
-}
-ARCS = {"half_length": 0.255, "half_width": 0.215, "accel": 2.0, "alpha": 2 * math.pi}
+JACKAL = RobotSpec.jackal()
 PUBLISHED_DWA = {
     "success": 0.88,
     "collision": 0.048,
@@ -52,15 +47,13 @@ def barn_dir() -> Path:
 def one_run(args) -> dict:
     index, run, driver, brain_path, seed = args
     world = load_world(barn_dir() / f"barn-{index:03d}.yaml")
-    sim = Simulator(world, seed=seed, **JACKAL)
-    planner = GridPlanner(rasterise(world, 0.1, unknown=True), CostWeights(beta=1.0, delta=0.05))
+    sim = Simulator(world, seed=seed, robot=JACKAL)
+    planner = presets.planner(world, unknown=True)
     goal = world.goals["G1"]
     if driver == "dwa":
         kw = {
             "brain": None,
-            "controller": DynamicWindow(
-                v_max=2.0, omega_max=math.pi, margin=0.05, horizon=1.0, **ARCS
-            ),
+            "controller": DynamicWindow(JACKAL, margin=0.05, horizon=1.0),
         }
     else:
         kw = {"brain": Brain.load(brain_path), "controller": None}
@@ -90,9 +83,9 @@ def one_run(args) -> dict:
 def run(ctx: Context) -> Report:
     worlds = list(range(0, 300, 6))[: 5 if ctx.quick else 50]
     runs = 1 if ctx.quick else 10
-    teacher = Oracle(v_max=2.0, omega_max=math.pi, margin=0.1, **ARCS)
+    teacher = Oracle(JACKAL, margin=0.1)
     with ctx.progress() as bar:
-        brain = brain_with_headings(ctx, bar, body=JACKAL, teacher=teacher)
+        brain = brain_with_headings(ctx, bar, robot=JACKAL, teacher=teacher)
         brain_path = ctx.out / "brain-barn.dav"
         brain.save(brain_path)
         metrics = {}

@@ -8,8 +8,8 @@ beacons the laser sees. Drivers as in ``navigate``: the learned navigator (taugh
 
 from __future__ import annotations
 
-from dav.experiments.attention import brain_with_headings
-from dav.experiments.attention import drivers as goal_drivers
+from dav.experiments.lessons import DRIVER_NAMES, brain_with_headings
+from dav.experiments.lessons import drivers as goal_drivers
 from dav.experiments.runner import Context, Report
 from dav.nav.drive import drive
 from dav.nav.localize import PoseFilter
@@ -51,10 +51,12 @@ def run(ctx: Context) -> Report:
     fig, axes = figure(ncols=3, width=5.0, height=3.6)
     for ax, name in zip(axes, drivers, strict=True):
         draw_world(ax, world)
-        draw_trajectory(ax, trails[name])
+        draw_trajectory(ax, trails[name], label="path driven")
+        ax.legend(fontsize=6, loc="lower right")
         ax.set_title(
-            f"{name}: {'reached' if metrics[f'{name}_success'] else 'not reached'}, "
-            f"{metrics[f'{name}_collisions']:.0f} collisions",
+            f"{DRIVER_NAMES[name]}: {'reached' if metrics[f'{name}_success'] else 'not reached'}"
+            f", {metrics[f'{name}_collisions']:.0f} collisions"
+            + ("\n(thesis: reached, no collision)" if name == "learned" else ""),
             fontsize=8,
         )
     plots = [save(fig, ctx.out / "corner.png")]

@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from dav.experiments.attention import TEACHER, THRESHOLD, drivers, new_brain, teach
+from dav.experiments.lessons import DRIVER_NAMES, drivers, teach
 from dav.experiments.runner import Context, Report
+from dav.nav import presets
 from dav.nav.drive import drive
 from dav.plotting import figure, save
 from dav.world import load_world
@@ -37,8 +38,8 @@ def run(ctx: Context) -> Report:
     seconds = 180.0 if ctx.quick else 1800.0
     with ctx.progress() as bar:
         task = bar.add_task("teaching obstacle avoidance on scenarios-16", total=1)
-        brain = new_brain(THRESHOLD)
-        teach([brain], ctx, 2000, teacher=TEACHER)  # even --quick: 600 samples do not pass
+        brain = presets.avoidance_brain()
+        teach([brain], ctx, 2000)  # even --quick: 600 samples do not pass
         bar.advance(task)
         brain.save(ctx.out / "brain-crowd.dav")
         controllers = drivers(brain)
@@ -59,8 +60,15 @@ def run(ctx: Context) -> Report:
     fig, axes = figure(ncols=1, width=9.0, height=2.2)
     draw_world(axes[0], world)
     for name in controllers:
-        draw_trajectory(axes[0], trails[name][-600:], lw=0.7, label=name, color=None)
-    axes[0].legend(fontsize=7)
+        label = (
+            f"{DRIVER_NAMES[name]}: {metrics[f'{name}_collisions']:.0f} collisions, "
+            f"{metrics[f'{name}_passes']:.0f} passes (last minute shown)"
+        )
+        draw_trajectory(axes[0], trails[name][-600:], lw=0.7, label=label, color=None)
+    axes[0].legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    axes[0].set_title(
+        f"crowd, {seconds / 60:.0f} min (thesis: the learned navigator, no collision)", fontsize=8
+    )
     plots = [save(fig, ctx.out / "crowd.png")]
     thesis = {"learned_collisions": 0.0}
     notes = {"learned_collisions": "thesis: no collision with the moving students"}

@@ -8,18 +8,19 @@ thesis Example 3), the dynamic window baseline and the scripted teacher itself.
 
 from __future__ import annotations
 
-from dav.experiments.attention import brain_with_headings
-from dav.experiments.attention import drivers as goal_drivers
+from dav.experiments.lessons import DRIVER_NAMES, brain_with_headings
+from dav.experiments.lessons import drivers as goal_drivers
 from dav.experiments.runner import Context, Report
+from dav.nav import presets
 from dav.nav.drive import drive
-from dav.nav.planner import CostWeights, GridPlanner
 from dav.plotting import figure, save
 from dav.world import load_world
 from dav.world.draw import draw_trajectory, draw_world
-from dav.world.grid import rasterise
 from dav.world.sim import Simulator
 
 SCOPE = 15.0
+
+GOAL_COLOURS = ("tab:blue", "tab:green", "tab:purple", "tab:brown")  # G1-G4
 
 
 def run(ctx: Context) -> Report:
@@ -34,7 +35,7 @@ def run(ctx: Context) -> Report:
         metrics, trails = {}, {}
         for name, driver in drivers.items():
             for g in goals:
-                planner = GridPlanner(rasterise(world, 0.1), CostWeights(beta=1.0, delta=0.05))
+                planner = presets.planner(world)
                 sim = Simulator(world, seed=ctx.seed)
                 r = drive(
                     sim,
@@ -51,12 +52,19 @@ def run(ctx: Context) -> Report:
                 bar.advance(task)
         for name in drivers:
             metrics[f"{name}_goals_reached"] = sum(metrics[f"{name}_{g}_success"] for g in goals)
-    fig, axes = figure(ncols=3, width=5.0, height=3.8)
+    fig, axes = figure(ncols=3, width=5.0, height=4.2)
     for ax, name in zip(axes, drivers, strict=True):
         draw_world(ax, world)
-        for g in goals:
-            draw_trajectory(ax, trails[(name, g)], lw=0.8)
-        ax.set_title(f"{name}: {metrics[f'{name}_goals_reached']:.0f} of 4 goals", fontsize=8)
+        for g, colour in zip(goals, GOAL_COLOURS, strict=True):
+            reached = metrics[f"{name}_{g}_success"]
+            how = f"reached in {metrics[f'{name}_{g}_time']:.0f} s" if reached else "not reached"
+            draw_trajectory(ax, trails[(name, g)], lw=0.8, color=colour, label=f"to {g}: {how}")
+        ax.legend(fontsize=6, loc="lower right")
+        ax.set_title(
+            f"{DRIVER_NAMES[name]}: {metrics[f'{name}_goals_reached']:.0f} of 4 goals"
+            + (" (thesis: 4 of 4)" if name == "learned" else ""),
+            fontsize=8,
+        )
     plots = [save(fig, ctx.out / "navigate.png")]
     thesis = {"learned_goals_reached": 4.0}
     notes = {"learned_goals_reached": "thesis: all four (Fig. 5.11)"}

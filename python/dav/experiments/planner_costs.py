@@ -10,17 +10,16 @@ whenever the path is obstructed (Algorithm 1).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
 from dav.experiments.runner import Context, Report
+from dav.geometry import wrap
 from dav.nav.drive import drive
 from dav.nav.navigator import Brain
+from dav.nav.oracle import Oracle
 from dav.nav.planner import CostWeights, GridPlanner
 from dav.plotting import figure, save
-from dav.teach.oracle import Oracle
 from dav.world import load_world
 from dav.world.grid import rasterise
 from dav.world.sim import Simulator
@@ -39,7 +38,7 @@ CASES = {
 def path_figures(path: np.ndarray, clearance_map: np.ndarray, planner: GridPlanner) -> dict:
     steps = np.diff(path, axis=0)
     headings = np.arctan2(steps[:, 1], steps[:, 0])
-    turning = np.abs(np.remainder(np.diff(headings) + math.pi, 2 * math.pi) - math.pi)
+    turning = np.abs(wrap(np.diff(headings)))
     rows, cols = planner.grid.cell_of(path)
     return {
         "length": float(np.hypot(*steps.T).sum()),
@@ -97,7 +96,7 @@ def run(ctx: Context) -> Report:
     extent = (0, full.shape[1] * full.resolution, 0, full.shape[0] * full.resolution)
     for ax, (key, (title, _)) in zip(panels, CASES.items(), strict=False):
         ax.imshow(full.occupied, origin="lower", extent=extent, cmap="Greys")
-        ax.plot(*paths[key].T, color="tab:red", lw=1.2)
+        ax.plot(*paths[key].T, color="tab:red", lw=1.2, label="planned path")
         m = metrics
         ax.set_title(
             f"({key}) {title}\nlength {m[f'{key}_length']:.1f} m, turning "
@@ -106,17 +105,20 @@ def run(ctx: Context) -> Report:
         )
     ax = panels[4]
     ax.imshow(prior.occupied, origin="lower", extent=extent, cmap="Greys")
-    ax.plot(*planned_first.T, color="tab:red", lw=1.2)
+    ax.plot(*planned_first.T, color="tab:red", lw=1.2, label="planned path")
     ax.set_title("(e) first plan, U-shaped obstacle unknown", fontsize=7)
     ax = panels[5]
     ax.imshow(planner.grid.occupied, origin="lower", extent=extent, cmap="Greys")
-    ax.plot(*result.trajectory[:, :2].T, color="tab:blue", lw=1.2)
+    ax.plot(*result.trajectory[:, :2].T, color="tab:blue", lw=1.2, label="driven path")
     if replans:
-        ax.plot(*np.array(replans)[:, :2].T, "x", color="tab:orange", ms=4)
-    ax.set_title(f"(f) driven path and updated grid, {len(replans)} re-plans", fontsize=7)
+        ax.plot(*np.array(replans)[:, :2].T, "x", color="tab:orange", ms=4, label="re-plans")
+    ax.set_title(
+        f"(f) driven path and updated grid, {len(replans)} re-plans (thesis: reached)", fontsize=7
+    )
     for a in panels:
-        a.set_xticks([])
-        a.set_yticks([])
+        a.set(xlabel="x (m)", ylabel="y (m)")
+        a.tick_params(labelsize=6)
+        a.legend(fontsize=6, loc="upper left")
     plots = [save(fig, ctx.out / "costs_a_to_c.png"), save(fig2, ctx.out / "costs_d_to_f.png")]
     metrics["f_replans"] = len(replans)
     notes = {"f_reached": "thesis: reached, Fig. 5.6 (f)"}

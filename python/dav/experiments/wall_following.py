@@ -39,9 +39,9 @@ import shapely
 from dav.experiments.runner import Context, Report
 from dav.nav.drive import Episode
 from dav.nav.navigator import Brain
+from dav.nav.oracle import Oracle
 from dav.nav.route import Route
 from dav.plotting import figure, save
-from dav.teach.oracle import Oracle
 from dav.world import load_world
 from dav.world.draw import draw_trajectory, draw_world
 from dav.world.model import Person
@@ -94,7 +94,7 @@ def teach(world, seconds: float, quotas: dict[str, int], seed: int, brain: Brain
     corners = {k: np.asarray(v) for k, v in world.goals.items() if k.startswith("corner")}
     teacher = QuotaTeacher(sim, corners, quotas)
     route = Route(world.meta["loop"])
-    run = Episode(sim, brain, route=route, route_in_context=False, teacher=teacher)
+    run = Episode(sim, brain, route=route, heading_in_context=False, teacher=teacher)
     samples = []
     while sim.time < seconds and not teacher.full:
         c = run.cycle()
@@ -106,14 +106,14 @@ def teach(world, seconds: float, quotas: dict[str, int], seed: int, brain: Brain
 def fresh_brain(samples) -> Brain:
     brain = Brain.for_teaching(loop=True)
     for ranges, v, a in samples:
-        brain.learn(ranges, v, 0.0, a)
+        brain.learn_one(ranges, v, 0.0, a)
     return brain
 
 
 def errors(brain: Brain, samples) -> tuple[np.ndarray, np.ndarray]:
     """(true, predicted) actions of the samples, by the brain."""
     true = np.array([a for _, _, a in samples])
-    pred = np.array([brain.act(brain.features(r, v, 0.0)[0]) for r, v, _ in samples])
+    pred = np.array([brain.predict_one(r, v, 0.0) for r, v, _ in samples])
     return true, pred
 
 
@@ -162,7 +162,7 @@ def autonomous(world, brain: Brain, seconds: float, seed: int, laps: float | Non
     """Step 4: the brain alone on the loop; collisions are counted, not stopped at."""
     sim = Simulator(world, seed=seed)
     route = Route(world.meta["loop"])
-    run = Episode(sim, brain, route=route, route_in_context=False)
+    run = Episode(sim, brain, route=route, heading_in_context=False)
     lap_times = []
     while sim.time < seconds and (laps is None or route.laps < laps):
         run.cycle()
@@ -171,11 +171,20 @@ def autonomous(world, brain: Brain, seconds: float, seed: int, laps: float | Non
     return run, route, lap_times
 
 
-def histogram(ax, distances: np.ndarray, title: str) -> None:
-    ax.hist(distances, bins=np.linspace(0, max(1.0, float(distances.max())), 31), color="0.4")
-    ax.set_xlabel("|true - predicted (v, omega)|")
-    ax.set_ylabel("samples")
-    ax.set_title(title, fontsize=9)
+def histograms(axes, true: np.ndarray, pred: np.ndarray, case: str, scores: dict, thesis):
+    """The errors of v (m/s) and of omega (rad/s) apart, titled with the range-scaled MSE
+    beside the thesis's figure, flagged when no better than the mean action."""
+    worse = scores["nmse_variance"] >= 1.0
+    for ax, k, unit, name in zip(axes, (0, 1), ("m/s", "rad/s"), ("v", "omega"), strict=True):
+        err = np.abs(true[:, k] - pred[:, k])
+        ax.hist(err, bins=np.linspace(0, max(0.1, float(err.max())), 31), color="0.4")
+        ax.set(xlabel=f"|true - predicted {name}| ({unit})", ylabel="samples")
+        ax.set_title(
+            f'{case}: {name}\nrange-scaled MSE {scores["nmse"]:.4f} (thesis "nMSE" {thesis})'
+            + ("\nWORSE THAN THE MEAN ACTION" if worse else ""),
+            fontsize=8,
+            color="tab:red" if worse else "black",
+        )
 
 
 def run(ctx: Context) -> Report:
@@ -240,19 +249,25 @@ def run(ctx: Context) -> Report:
         metrics["long_run_min_clearance"] = long_run.least
         bar.advance(task)
 
-    fig, axes = figure(ncols=2, width=4.5, height=3.4)
-    histogram(axes[0], loo_dist, f"leave one corner out, nMSE {metrics['loo_nmse']:.1%}")
-    histogram(axes[1], floor3_dist, f"floor 2 -> floor 3, nMSE {metrics['floor3_nmse']:.1%}")
+    fig, axes = figure(ncols=4, width=3.3, height=3.4)
+    scores = {k: metrics[f"loo_{k}"] for k in ("nmse", "nmse_variance")}
+    histograms(axes[:2], loo_true, loo_pred, "leave one corner out", scores, 0.117)
+    scores = {k: metrics[f"floor3_{k}"] for k in ("nmse", "nmse_variance")}
+    histograms(axes[2:], t3, p3, "floor 2 -> floor 3", scores, 0.086)
     plots = [save(fig, ctx.out / "error-histograms.png")]
     fig, axes = figure(ncols=2, width=5.5, height=4.0)
     draw_world(axes[0], floor2)
-    draw_trajectory(axes[0], np.array(taught.poses))
-    axes[0].set_title(f"teaching on msu-floor2: {len(samples)} samples", fontsize=9)
+    draw_trajectory(axes[0], np.array(taught.poses), label="driven while taught")
+    axes[0].set_title(f"teaching on msu-floor2: {len(samples)} samples (thesis 2,215)", fontsize=9)
     draw_world(axes[1], floor3)
-    draw_trajectory(axes[1], np.array(alone.poses))
+    draw_trajectory(axes[1], np.array(alone.poses), label="driven by the brain alone")
     axes[1].set_title(
-        f"msu-floor3 alone: {route.laps:.2f} laps, {alone.collisions} collisions", fontsize=9
+        f"msu-floor3 alone: {route.laps:.2f} laps, {alone.collisions} collisions "
+        "(thesis: the loop, none)",
+        fontsize=9,
     )
+    for ax in axes:
+        ax.legend(fontsize=7, loc="upper right")
     plots.append(save(fig, ctx.out / "trajectories.png"))
     brain.save(ctx.out / "brain-floor2")
 

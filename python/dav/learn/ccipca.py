@@ -61,7 +61,7 @@ class CCIPCA(PicklesCore, ClassNamePrefixFeaturesOutMixin, TransformerMixin, Bas
 
     _core_class = _core.CcipcaCore
 
-    def __init__(self, n_components: int = 10, amnesic: Amnesic | None = None) -> None:
+    def __init__(self, *, n_components: int = 10, amnesic: Amnesic | None = None) -> None:
         self.n_components = n_components
         self.amnesic = amnesic
 
@@ -92,7 +92,7 @@ class CCIPCA(PicklesCore, ClassNamePrefixFeaturesOutMixin, TransformerMixin, Bas
         self._core.update_many(X)
         return self
 
-    def update(self, x) -> CCIPCA:
+    def learn_one(self, x) -> CCIPCA:
         """Learns one sample with little overhead (the single-sample path)."""
         if not hasattr(self, "_core"):
             v = np.asarray(x, dtype=np.float64).ravel()

@@ -15,6 +15,8 @@ from dav.learn._pickling import PicklesCore
 from dav.learn.amnesic import Amnesic
 
 _KIND = "IHDRRegressor"
+# The defaults are the Rust core's (``IhdrParams::default``), said once there.
+_DEFAULTS = _core.IhdrCore.default_params()
 
 
 @dataclass(frozen=True)
@@ -90,7 +92,7 @@ class IHDRRegressor(PicklesCore, RegressorMixin, BaseEstimator):
     >>> model = IHDRRegressor().fit(X, y)
     >>> bool(model.score(X[:500], y[:500]) > 0.99)
     True
-    >>> model.update([0.1, 0.2], 0.33).predict_one([0.1, 0.2]).shape
+    >>> model.learn_one([0.1, 0.2], 0.33).predict_one([0.1, 0.2]).shape
     (1,)
     """
 
@@ -98,20 +100,21 @@ class IHDRRegressor(PicklesCore, RegressorMixin, BaseEstimator):
 
     def __init__(
         self,
-        q: int = 4,
-        n_f: int = 256,
-        w_x: float = 0.5,
-        n_s: float = 20.0,
-        rho2: float | None = None,
-        new_cluster_distance: float = 0.0,
-        vq_radius: float = 0.01,
-        replace_outputs: bool = False,
-        denoise: float = 3.0,
-        leaf_model: str = "lwr",
-        n_q: int = 8,
-        lwr_neighbours: int = 64,
-        h_t: float = 0.5,
-        ridge: float = 1e-3,
+        *,
+        q: int = _DEFAULTS["q"],
+        n_f: int = _DEFAULTS["n_f"],
+        w_x: float = _DEFAULTS["w_x"],
+        n_s: float = _DEFAULTS["n_s"],
+        rho2: float | None = _DEFAULTS["rho2"],
+        new_cluster_distance: float = _DEFAULTS["new_cluster_distance"],
+        vq_radius: float = _DEFAULTS["vq_radius"],
+        replace_outputs: bool = _DEFAULTS["replace_outputs"],
+        denoise: float = _DEFAULTS["denoise"],
+        leaf_model: str = _DEFAULTS["leaf_model"],
+        n_q: int = _DEFAULTS["n_q"],
+        lwr_neighbours: int = _DEFAULTS["lwr_neighbours"],
+        h_t: float = _DEFAULTS["h_t"],
+        ridge: float = _DEFAULTS["ridge"],
         amnesic: Amnesic | None = None,
     ) -> None:
         self.q = q
@@ -151,25 +154,8 @@ class IHDRRegressor(PicklesCore, RegressorMixin, BaseEstimator):
         for name, value in ints.items():
             if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
                 raise ValueError(f"{name} must be a positive integer, got {value!r}")
-        return _core.IhdrCore(
-            n_features,
-            n_outputs,
-            int(self.q),
-            int(self.n_f),
-            float(self.w_x),
-            float(self.n_s),
-            None if self.rho2 is None else float(self.rho2),
-            float(self.new_cluster_distance),
-            float(self.vq_radius),
-            bool(self.replace_outputs),
-            float(self.denoise),
-            str(self.leaf_model),
-            int(self.n_q),
-            int(self.lwr_neighbours),
-            float(self.h_t),
-            float(self.ridge),
-            *sched.as_tuple(),
-        )
+        params = self.get_params() | {"amnesic": sched.as_tuple()}
+        return _core.IhdrCore(n_features, n_outputs, params)
 
     def _targets(self, y) -> np.ndarray:
         Y = np.asarray(y, dtype=np.float64)
@@ -223,7 +209,7 @@ class IHDRRegressor(PicklesCore, RegressorMixin, BaseEstimator):
         X, Y = self._prepare(X, y, reset=not hasattr(self, "_core"))
         return self._shape(self._core.predict_then_learn(X, Y))
 
-    def update(self, x, y) -> IHDRRegressor:
+    def learn_one(self, x, y) -> IHDRRegressor:
         """Learns one sample (AddPattern) with little overhead."""
         if not hasattr(self, "_core"):
             Y = np.asarray(y, dtype=np.float64)
@@ -274,6 +260,7 @@ class IHDRRegressor(PicklesCore, RegressorMixin, BaseEstimator):
         amn = params.pop("amnesic")
         return {
             "dav_version": __version__,
+            "payload_version": _core.IHDR_FORMAT_VERSION,
             "params": params,
             "amnesic": None if amn is None else list(amn.as_tuple()),
             "n_features_in": int(self.n_features_in_),
@@ -283,7 +270,14 @@ class IHDRRegressor(PicklesCore, RegressorMixin, BaseEstimator):
 
     @classmethod
     def from_record(cls, meta: dict, payload: bytes) -> IHDRRegressor:
-        """The inverse of :meth:`to_record`."""
+        """The inverse of :meth:`to_record`; a payload of another layout is refused."""
+        found = meta.get("payload_version", 1)  # files from before the field: layout 1
+        if found != _core.IHDR_FORMAT_VERSION:
+            raise persist.BrainFileError(
+                f"the IHDR tree in this file has payload format version {found}; this Dav "
+                f"reads version {_core.IHDR_FORMAT_VERSION} (retrain it, or use the Dav that "
+                f"wrote it, {meta.get('dav_version', 'unknown')})"
+            )
         amn = meta["amnesic"]
         model = cls(**meta["params"], amnesic=None if amn is None else Amnesic(*amn))
         model._core = _core.IhdrCore.from_bytes(payload)
@@ -301,4 +295,7 @@ class IHDRRegressor(PicklesCore, RegressorMixin, BaseEstimator):
     def load(cls, path: str | os.PathLike[str]) -> IHDRRegressor:
         """Reads a model written by :meth:`save`; a damaged or foreign file raises ValueError."""
         meta, payload = persist.load(path, _KIND)
-        return cls.from_record(meta, payload)
+        try:
+            return cls.from_record(meta, payload)
+        except persist.BrainFileError as e:
+            raise persist.BrainFileError(f"{os.fspath(path)}: {e}") from None

@@ -3,8 +3,9 @@
 At a fixed 10 Hz mental cycle in simulated time (thesis 5.4.1): read the scan and the
 odometry velocity, take the planned heading (or a route's, or straight ahead when wandering),
 build the context, let the teacher impose an action when the robot's is wrong (training the
-brain), and execute the imposed or the retrieved action. :class:`Episode` is one such loop
-advanced a cycle at a time (the teaching UI drives it); :func:`drive` runs one to the end.
+brain), and execute the imposed or the retrieved action. :class:`Episode` is the one such
+loop, advanced a cycle at a time: the teaching UI, every experiment and the Gymnasium
+environment drive it; :func:`drive` runs one to the end.
 """
 
 from __future__ import annotations
@@ -15,11 +16,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from dav.geometry import bearing_from, relative
+from dav.nav.controller import Controller
 from dav.nav.localize import PoseFilter
-from dav.nav.navigator import Brain, relative
+from dav.nav.navigator import Brain
 from dav.nav.planner import GridPlanner, HeadingSmoother
 from dav.nav.route import Route
-from dav.teach.oracle import Oracle
 from dav.world.beacons import observe_beacons
 from dav.world.sim import Simulator
 
@@ -58,7 +60,7 @@ class Cycle:
     z: np.ndarray | None  # the post-attentional scan of the context
     scan: np.ndarray  # the raw scan the context was built from
     velocity: tuple[float, float]  # the context's (v, omega) before the action
-    source: str  # who chose the action: "person", "teacher", "brain" or "controller"
+    source: str  # who chose it: "person", "teacher", "brain", "controller" or "agent"
     primed: list = field(default_factory=list, repr=False)  # primed contexts (with values)
 
 
@@ -68,15 +70,21 @@ class Episode:
     With a ``localizer`` the planner works from its pose estimate (odometry fused with the
     beacons the laser sees) instead of the true pose; its largest position error is reported.
 
-    ``controller`` (an object with ``action(ranges, bearings, max_range, heading, velocity)``,
-    such as the oracle or the dynamic window baseline) drives instead of a brain.
+    ``controller`` (a :class:`~dav.nav.controller.Controller`, such as the oracle or the
+    dynamic window baseline) drives instead of a brain. With neither, every cycle must be
+    given its action (an agent's, as in the Gymnasium environment).
 
     With ``goal`` the episode succeeds on reaching it (within ``goal_radius``); without, it
     succeeds by lasting without a collision (wandering). A ``planner`` gives the heading
-    towards the goal (re-planned inside ``scope`` when the path is obstructed); a ``route``
-    gives the heading along a loop, for the teacher only when ``route_in_context`` is false
-    (wall following: the brain sees the scan and its velocity, thesis 4.3.1); without either
-    the heading is the straight bearing to the goal, or 0 when wandering.
+    towards the goal; with ``sense`` it marks what the laser sees and re-plans inside ``scope``
+    when the path is obstructed (off where the map is known whole). A ``route`` gives the
+    heading along a loop; without either the heading is the straight bearing to the goal, or 0
+    when wandering. With ``heading_in_context`` false only the teacher is told the heading
+    (wall following and obstacle avoidance: the brain sees the scan and its velocity, thesis
+    4.3.1, Example 1).
+
+    ``on_lesson(scan, velocity, heading, action)`` is called with every lesson (an imposed or
+    a taught action) after the brain has learned it, so that other brains learn the same.
 
     ``values=True`` lets the brain's value system choose among its primed contexts (and queue
     them for rewards), at the cost of a retrieval per cycle.
@@ -87,20 +95,22 @@ class Episode:
         sim: Simulator,
         brain: Brain | None,
         *,
-        controller=None,
+        controller: Controller | None = None,
         goal=None,
         planner: GridPlanner | None = None,
+        sense: bool = True,
         route: Route | None = None,
-        route_in_context: bool = True,
-        teacher: Oracle | None = None,
+        heading_in_context: bool = True,
+        teacher: Controller | None = None,
         scope: float = 15.0,
         localizer: PoseFilter | None = None,
         goal_radius: float = 0.5,
         values: bool = False,
+        on_lesson: Callable[..., None] | None = None,
         dt: float = 0.1,
     ):
-        if (brain is None) == (controller is None):
-            raise ValueError("an episode needs exactly one of a brain and a controller")
+        if brain is not None and controller is not None:
+            raise ValueError("an episode is driven by a brain or a controller, not both")
         if teacher is not None and brain is None:
             raise ValueError("a teacher needs a brain to teach")
         if planner is not None:
@@ -111,7 +121,7 @@ class Episode:
             raise ValueError("give a planner or a route, not both")
         self.sim, self.brain, self.controller, self.teacher = sim, brain, controller, teacher
         self.goal, self.planner, self.route, self.scope = goal, planner, route, scope
-        self.route_in_context = route_in_context
+        self.sense, self.heading_in_context, self.on_lesson = sense, heading_in_context, on_lesson
         self.localizer, self.goal_radius, self.values, self.dt = localizer, goal_radius, values, dt
         self.smoother = HeadingSmoother(10)
         self.result = sim.last
@@ -124,21 +134,19 @@ class Episode:
     def _heading(self, pose) -> tuple[float, float]:
         """(heading for the teacher, heading for the brain's context), robot frame."""
         laser, result = self.sim.laser, self.result
+        h = 0.0
         if self.planner is not None:
-            if result.new_scan:
+            if result.new_scan and self.sense:
                 self.planner.observe(pose, result.scan, laser.bearings, laser.max_range)
                 if self.planner.obstructed(pose, self.scope):
                     self.planner.replan(pose, result.scan, laser.bearings, self.scope)
             planned = self.planner.heading(pose)
             h = 0.0 if planned is None else relative(self.smoother(planned), pose[2])
-            return h, h
-        if self.route is not None:
+        elif self.route is not None:
             h = relative(self.route.heading(pose), pose[2])
-            return h, (h if self.route_in_context else 0.0)
-        if self.goal is not None:
-            h = relative(math.atan2(self.goal[1] - pose[1], self.goal[0] - pose[0]), pose[2])
-            return h, h
-        return 0.0, 0.0
+        elif self.goal is not None:
+            h = bearing_from(pose, self.goal)
+        return h, (h if self.heading_in_context else 0.0)
 
     @property
     def at_goal(self) -> bool:
@@ -149,7 +157,7 @@ class Episode:
 
     def cycle(self, imposed=None) -> Cycle:
         """One mental cycle; ``imposed`` (v, omega) is a person's action, which overrides the
-        teacher, trains the brain and is executed."""
+        teacher, trains the brain (if there is one) and is executed."""
         sim, laser, result, brain = self.sim, self.sim.laser, self.result, self.brain
         pose = result.pose if self.localizer is None else self.localizer.x
         if self.route is not None:
@@ -165,11 +173,17 @@ class Episode:
             action = self.controller.action(
                 result.scan, laser.bearings, laser.max_range, teach_heading, velocity
             )
+        elif brain is None:
+            if imposed is None:
+                raise ValueError("an episode without a brain or a controller needs an action")
+            action = None
         else:
             x, z, attention = brain.features(result.scan, velocity, heading)
             action, primed = brain.decide(x) if self.values else (brain.act(x), [])
         lesson = None
-        if imposed is not None:
+        if imposed is not None and brain is None:
+            action, source = np.asarray(imposed, dtype=np.float64), "agent"
+        elif imposed is not None:
             lesson, source = np.asarray(imposed, dtype=np.float64), "person"
         elif self.teacher is not None:
             lesson = self.teacher.intervene(
@@ -177,7 +191,9 @@ class Episode:
             )
             source = "teacher" if lesson is not None else source
         if lesson is not None:
-            brain.learn(scan, velocity, heading, lesson)
+            brain.learn_one(scan, velocity, heading, lesson)
+            if self.on_lesson is not None:
+                self.on_lesson(scan, velocity, heading, lesson)
             self.imposed += 1
             action = lesson
         if action is None:

@@ -9,21 +9,20 @@ Each cycle it scores the commands reachable within one cycle under the accelerat
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from dav.geometry import wrap
 from dav.nav.arcs import arc_clearance, scan_points
+from dav.world.robot import RobotSpec
 
 
 @dataclass
 class DynamicWindow:
-    v_max: float = 1.0
-    omega_max: float = math.pi / 2
-    accel: float = 1.0
-    alpha: float = 2.0 * math.pi
-    half_length: float = 0.35
-    half_width: float = 0.35
+    """See the module docstring; ``robot`` is the body it drives (footprint and limits)."""
+
+    robot: RobotSpec = field(default_factory=RobotSpec.dav)
     horizon: float = 2.0
     dt: float = 0.1
     weights: tuple[float, float, float] = (0.8, 0.2, 0.3)  # heading, clearance, speed
@@ -38,15 +37,16 @@ class DynamicWindow:
         heading: float,
         velocity=(0.0, 0.0),
     ) -> np.ndarray:
+        lim, foot = self.robot.limits, self.robot.footprint
         v0, w0 = (float(c) for c in velocity)
         v = np.linspace(
-            max(0.0, v0 - self.accel * self.dt),
-            min(self.v_max, v0 + self.accel * self.dt),
+            max(0.0, v0 - lim.accel * self.dt),
+            min(lim.v_max, v0 + lim.accel * self.dt),
             self.samples[0],
         )
         w = np.linspace(
-            max(-self.omega_max, w0 - self.alpha * self.dt),
-            min(self.omega_max, w0 + self.alpha * self.dt),
+            max(-lim.omega_max, w0 - lim.alpha * self.dt),
+            min(lim.omega_max, w0 + lim.alpha * self.dt),
             self.samples[1],
         )
         V, W = (a.ravel() for a in np.meshgrid(v, w))
@@ -55,22 +55,20 @@ class DynamicWindow:
             pts,
             V,
             W,
-            self.half_length,
-            self.half_width,
+            foot.half_length,
+            foot.half_width,
             self.horizon,
             dt=0.2,
             start=(v0, w0),
-            limits=(self.accel, self.alpha),
+            limits=(lim.accel, lim.alpha),
         )
         # Admissible: keeps the margin, and can brake to a stop within the free distance.
-        admissible = (V * V / (2 * self.accel) <= V * free + 1e-9) & (clear >= self.margin)
+        admissible = (V * V / (2 * lim.accel) <= V * free + 1e-9) & (clear >= self.margin)
         admissible &= free > self.dt
         if not admissible.any():
-            return np.array([0.0, self.omega_max if heading >= 0 else -self.omega_max])
+            return np.array([0.0, lim.omega_max if heading >= 0 else -lim.omega_max])
         end_heading = W * self.horizon * 0.5
-        align = math.pi - np.abs(
-            np.remainder(heading - end_heading + math.pi, 2 * math.pi) - math.pi
-        )
+        align = math.pi - np.abs(wrap(heading - end_heading))
 
         def norm(a):
             a = np.where(admissible, a, np.nan)

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dav.geometry import relative, wrap
+
 
 @dataclass
 class Noise:
@@ -46,7 +48,7 @@ class PoseFilter:
         c, s = math.cos(th), math.sin(th)
         # First-order motion in the world frame and its Jacobians.
         self.x = self.x + np.array([(c * vx - s * vy) * dt, (s * vx + c * vy) * dt, w * dt])
-        self.x[2] = math.remainder(self.x[2], math.tau)
+        self.x[2] = wrap(self.x[2])
         G = np.array([[1, 0, (-s * vx - c * vy) * dt], [0, 1, (c * vx - s * vy) * dt], [0, 0, 1]])
         V = np.array([[c * dt, -s * dt, 0], [s * dt, c * dt, 0], [0, 0, dt]])
         n = self.noise
@@ -57,7 +59,7 @@ class PoseFilter:
         dx, dy = m[0] - self.x[0], m[1] - self.x[1]
         q = dx * dx + dy * dy
         r = math.sqrt(q)
-        z = np.array([r, math.remainder(math.atan2(dy, dx) - self.x[2], math.tau)])
+        z = np.array([r, relative(math.atan2(dy, dx), self.x[2])])
         H = np.array([[-dx / r, -dy / r, 0.0], [dy / q, -dx / q, -1.0]])
         return z, H
 
@@ -70,7 +72,7 @@ class PoseFilter:
             for m in self.landmarks:
                 z, H = self._expected(m)
                 innov = obs - z
-                innov[1] = math.remainder(innov[1], math.tau)
+                innov[1] = wrap(innov[1])
                 S = H @ self.P @ H.T + R
                 d2 = float(innov @ np.linalg.solve(S, innov))
                 if best is None or d2 < best[0]:
@@ -80,7 +82,7 @@ class PoseFilter:
             _, innov, H, S = best
             K = self.P @ H.T @ np.linalg.inv(S)
             self.x = self.x + K @ innov
-            self.x[2] = math.remainder(self.x[2], math.tau)
+            self.x[2] = wrap(self.x[2])
             self.P = (np.eye(3) - K @ H) @ self.P
             used += 1
         return used

@@ -96,10 +96,16 @@ class Brain:
         return ranges if self.reach is None else np.minimum(ranges, self.reach)
 
     def act(self, x: np.ndarray) -> np.ndarray | None:
-        """The retrieved action (v, omega), or None before anything was learned."""
+        """The retrieved action (v, omega) for a context, or None before anything was
+        learned."""
         if self.samples == 0:
             return None
         return self.tree.predict_one(x)
+
+    def predict_one(self, ranges: np.ndarray, velocity, heading: float) -> np.ndarray | None:
+        """The action (v, omega) for a raw scan, the current (v, omega) and a heading: the
+        learned policy in one call (the counterpart of :meth:`learn_one`)."""
+        return self.act(self.features(ranges, velocity, heading)[0])
 
     def decide(self, x: np.ndarray, k: int = 5) -> tuple[np.ndarray | None, list[PrimedContext]]:
         """The action the value system chooses (eq. 4.3) and the k primed contexts it chose
@@ -120,7 +126,7 @@ class Brain:
         """Whether the context statistics are held (``settle`` samples were learned)."""
         return self.samples >= self.settle
 
-    def learn(self, ranges: np.ndarray, velocity, heading: float, action) -> None:
+    def learn_one(self, ranges: np.ndarray, velocity, heading: float, action) -> None:
         """AddPattern with an imposed action for the raw scan ``ranges``. Until the brain has
         settled, the context statistics learn the sample first and the tree is rebuilt from
         every sample so far. The value of the prototype that now holds the imposed action
@@ -132,7 +138,7 @@ class Brain:
         if np.shape(action) != (2,) or not np.isfinite(action).all():
             raise ValueError(f"an action is a finite (v, omega), got {action!r}")
         if self.settled:
-            self.tree.update(x, action)
+            self.tree.learn_one(x, action)
         else:
             self.context.update(z, velocity, heading)
             self.early.append((ranges, a, velocity, float(heading), action))
@@ -189,7 +195,10 @@ class Brain:
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> Brain:
         meta, payload = persist.load(path, _KIND)
-        tree = IHDRRegressor.from_record(meta["tree"], payload)
+        try:
+            tree = IHDRRegressor.from_record(meta["tree"], payload)
+        except persist.BrainFileError as e:
+            raise persist.BrainFileError(f"{os.fspath(path)}: {e}") from None
         n_ranges = len(meta["context"]["r"]["mean"])
         context = Context(n_ranges, weights=meta.get("weights"))
         for k, p in meta["context"].items():
@@ -210,8 +219,3 @@ class Brain:
             early,
             meta.get("reach"),
         )
-
-
-def relative(angle: float, yaw: float) -> float:
-    """A world-frame direction seen from the robot, in (-pi, pi]."""
-    return math.remainder(angle - yaw, math.tau)

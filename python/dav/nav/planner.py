@@ -24,6 +24,7 @@ import numpy as np
 from scipy.signal import fftconvolve
 
 from dav import _core
+from dav.geometry import relative, wrap
 from dav.world.grid import OccupancyGrid
 
 HEADINGS = np.arange(8) * (math.pi / 4)  # E, NE, N, NW, W, SW, S, SE (Fig. 5.5)
@@ -94,7 +95,7 @@ class GridPlanner:
     def _facing(self, pose) -> int | None:
         if self.weights.gamma == 0:
             return None
-        return int(round(math.remainder(pose[2], math.tau) / (math.pi / 4))) % 8
+        return int(round(wrap(pose[2]) / (math.pi / 4))) % 8
 
     def heading(self, pose) -> float | None:
         """The planned heading at the robot's cell (world frame, radians), None if the goal
@@ -151,7 +152,7 @@ class GridPlanner:
         xs = ox + (np.arange(c0, c1 + 1) + 0.5) * res - pose[0]
         ys = oy + (np.arange(r0, r1 + 1) + 0.5) * res - pose[1]
         dx, dy = np.meshgrid(xs, ys)
-        rel = np.remainder(np.arctan2(dy, dx) - pose[2] + np.pi, 2 * np.pi) - np.pi
+        rel = relative(np.arctan2(dy, dx), pose[2])
         step = (bearings[-1] - bearings[0]) / (len(bearings) - 1)
         beam = np.clip(np.rint((rel - bearings[0]) / step).astype(int), 0, len(bearings) - 1)
         seen = (np.abs(rel - bearings[beam]) <= step / 2 + 1e-12) & (np.hypot(dx, dy) <= r[beam])

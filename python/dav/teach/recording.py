@@ -134,7 +134,7 @@ def replay(path: str | os.PathLike[str], brain: Brain | None = None) -> Brain:
         d = event.data
         ranges, v, heading = np.asarray(d["ranges"]), d["velocity"], d["heading"]
         if event.topic == SAMPLE:
-            brain.learn(ranges, v, heading, d["action"])
+            brain.learn_one(ranges, v, heading, d["action"])
             n += 1
         elif brain.samples:
             brain.decide(brain.features(ranges, v, heading)[0])

@@ -20,8 +20,8 @@ import numpy as np
 from dav.nav.arcs import arc_command
 from dav.nav.drive import Cycle, Episode
 from dav.nav.navigator import Brain
+from dav.nav.oracle import Oracle
 from dav.nav.route import Route
-from dav.teach.oracle import Oracle
 from dav.teach.recording import Recorder
 from dav.world import load_world
 from dav.world.sim import Simulator
@@ -101,7 +101,7 @@ class Session:
             self.sim,
             self.brain,
             route=self.route,
-            route_in_context=False,
+            heading_in_context=False,
             teacher=self.oracle if self.teacher_on else None,
             values=True,
         )

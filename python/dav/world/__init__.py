@@ -3,13 +3,12 @@
 The world knows nothing about learning.
 """
 
+from dav.world.load import builtin_worlds, load_world
 from dav.world.model import (
     Obstacle,
     Person,
     World,
     WorldError,
-    builtin_worlds,
-    load_world,
     parse_world,
 )
 
@@ -22,7 +21,3 @@ __all__ = [
     "load_world",
     "parse_world",
 ]
-
-from dav.world.env import register as _register  # noqa: E402
-
-_register()

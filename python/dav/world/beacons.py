@@ -10,6 +10,8 @@ import math
 
 import numpy as np
 
+from dav.geometry import bearing_from
+
 
 def observe_beacons(
     sim,
@@ -26,7 +28,7 @@ def observe_beacons(
     circles = sim.circles()
     for mx, my in sim.world.landmarks:
         dist = math.hypot(mx - x, my - y)
-        bearing = math.remainder(math.atan2(my - y, mx - x) - yaw, math.tau)
+        bearing = bearing_from((x, y, yaw), (mx, my))
         if dist >= laser.max_range or abs(bearing) > laser.fov / 2 or dist < 1e-6:
             continue
         # Line of sight: the ray must reach (almost) the landmark; walls through the

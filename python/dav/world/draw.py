@@ -37,9 +37,9 @@ def draw_world(ax, world: World, *, people_at: np.ndarray | None = None) -> None
     if len(world.landmarks):
         ax.plot(*world.landmarks.T, "^", color="tab:green", ms=5, label="landmarks")
     if world.start is not None:
-        ax.plot(*world.start[:2], "o", color="tab:blue", ms=6)
-    for name, (gx, gy) in world.goals.items():
-        ax.plot(gx, gy, "*", color="tab:red", ms=9)
+        ax.plot(*world.start[:2], "o", color="tab:blue", ms=6, label="start")
+    for i, (name, (gx, gy)) in enumerate(world.goals.items()):
+        ax.plot(gx, gy, "*", color="tab:red", ms=9, label="goals" if i == 0 else None)
         ax.annotate(name, (gx, gy), textcoords="offset points", xytext=(4, 4), fontsize=7)
     ax.set_xlim(-0.5, world.size[0] + 0.5)
     ax.set_ylim(-0.5, world.size[1] + 0.5)

@@ -14,15 +14,17 @@ A world file is YAML (see the README)::
     goals: {G1: [37.1, 25.0]}
 
 Unknown top-level keys are errors, except the metadata blocks ``meta`` and benchmark blocks
-(``barn``). Every error names the file, the line and the key.
+(``barn``). Every error names the file, the line and the key. A start whose footprint, or a
+goal whose every footprint (its inscribed disc), touches a wall or an obstacle, known or not,
+cannot be simulated and is an error too; the footprint is the world's robot's
+(``meta.robot``, a :class:`~dav.world.robot.RobotSpec` preset; the Jackal for BARN worlds, else
+Dav).
 """
 
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -33,7 +35,6 @@ from shapely.validation import explain_validity
 METADATA_KEYS = frozenset({"meta", "barn"})
 REQUIRED = ("name", "size")
 OPTIONAL = ("walls", "obstacles", "people", "landmarks", "start", "goals")
-DATA_DIR = Path(__file__).parent / "data"
 
 
 class WorldError(ValueError):
@@ -222,7 +223,7 @@ def world_from_dict(doc: Any, place: _Place) -> World:
     if not isinstance(meta, dict):
         raise place.error("meta", "expected a mapping")
     benchmarks = {k: doc[k] for k in METADATA_KEYS - {"meta"} if k in doc}
-    return World(
+    world = World(
         doc["name"],
         size,
         walls,
@@ -235,6 +236,50 @@ def world_from_dict(doc: Any, place: _Place) -> World:
         benchmarks,
         place.source,
     )
+    _check_clear(world, place)
+    return world
+
+
+def robot_of(world: World):
+    """The robot a world is made for: ``meta.robot`` (a preset's name), the Jackal for a BARN
+    world, else Dav."""
+    from dav.world.robot import RobotSpec
+
+    default = "jackal" if "barn" in world.benchmarks else "dav"
+    return RobotSpec.preset(str(world.meta.get("robot", default)))
+
+
+def _check_clear(world: World, place: _Place) -> None:
+    """Refuses a start whose footprint, or a goal whose inscribed disc (inside the footprint
+    at every heading), touches a wall or an obstacle."""
+    solids = [shapely.LineString(w) for w in world.walls]
+    solids += [shapely.Polygon(o.polygon) for o in world.obstacles]
+    if not solids or (world.start is None and not world.goals):
+        return
+    try:
+        robot = robot_of(world)
+    except ValueError as e:
+        raise place.error("meta.robot", str(e)) from None
+    index = shapely.STRtree(solids)
+
+    def touches(shape) -> bool:
+        return len(index.query(shape, predicate="intersects")) > 0
+
+    foot = robot.footprint
+    if world.start is not None and touches(shapely.Polygon(foot.corners(world.start))):
+        raise place.error(
+            "start",
+            f"the {robot.name} footprint ({foot.length} m x {foot.width} m) at {world.start} "
+            "touches a wall or an obstacle",
+        )
+    disc = min(foot.length, foot.width) / 2
+    for name, goal in world.goals.items():
+        if touches(shapely.Point(goal).buffer(disc)):
+            raise place.error(
+                f"goals.{name}",
+                f"{goal} is closer than {disc} m to a wall or an obstacle: "
+                f"no heading fits the {robot.name} footprint there",
+            )
 
 
 def parse_world(text: str, source: str = "<string>") -> World:
@@ -251,26 +296,3 @@ def parse_world(text: str, source: str = "<string>") -> World:
         loader.dispose()
     _record_lines(node, "", place)
     return world_from_dict(doc, place)
-
-
-def builtin_worlds() -> list[str]:
-    return sorted(p.stem for p in DATA_DIR.glob("*.yaml"))
-
-
-def load_world(name_or_path: str | Path) -> World:
-    """A built-in world by name (see :func:`builtin_worlds`) or a world file by path; a ROS
-    map_server YAML (with an ``image`` key) is read as an occupancy map."""
-    path = Path(name_or_path)
-    if not path.exists() and (DATA_DIR / f"{name_or_path}.yaml").exists():
-        path = DATA_DIR / f"{name_or_path}.yaml"
-    if not path.exists():
-        raise WorldError(
-            f"{name_or_path}: no such world file or built-in world "
-            f"(built-in: {', '.join(builtin_worlds())})"
-        )
-    text = path.read_text()
-    if re.search(r"^image\s*:", text, re.MULTILINE) and re.search(r"^resolution\s*:", text, re.M):
-        from dav.world.rosmap import world_from_ros_map
-
-        return world_from_ros_map(path)
-    return parse_world(text, str(path))

@@ -1,4 +1,10 @@
-"""ROS map_server maps (an image plus a YAML of resolution, origin and thresholds)."""
+"""ROS map_server maps (an image plus a YAML of resolution, origin and thresholds).
+
+In map_server's trinary mode a cell is occupied above ``occupied_thresh``, free below
+``free_thresh`` and unknown between them (-1 in the ROS occupancy grid). The simulator cannot
+simulate what nobody has seen, so unknown cells are solid here, as for Nav2's planners unless
+they are asked to ``allow_unknown``; the world's ``meta.ros_map.unknown_cells`` counts them.
+"""
 
 from __future__ import annotations
 
@@ -12,9 +18,10 @@ from dav.world.grid import OccupancyGrid
 from dav.world.model import World, WorldError
 
 
-def read_ros_map(path: str | Path) -> OccupancyGrid:
-    """Reads a map_server YAML and its image (trinary/scale semantics of map_server:
-    p = (255 - v) / 255, or v / 255 with ``negate: 1``; occupied when p > occupied_thresh)."""
+def read_ros_map(path: str | Path) -> tuple[OccupancyGrid, int]:
+    """Reads a map_server YAML and its image: p = (255 - v) / 255, or v / 255 with
+    ``negate: 1``; solid when p > free_thresh (occupied or unknown). Returns the grid and the
+    number of unknown cells."""
     path = Path(path)
     try:
         meta = yaml.safe_load(path.read_text())
@@ -37,9 +44,19 @@ def read_ros_map(path: str | Path) -> OccupancyGrid:
     except (OSError, ValueError) as e:
         raise WorldError(f"{path}: image: cannot read {image}: {e}") from None
     p = pixels / 255.0 if meta.get("negate", 0) else (255.0 - pixels) / 255.0
-    occupied = p > float(meta.get("occupied_thresh", 0.65))
+    occupied_thresh = float(meta.get("occupied_thresh", 0.65))
+    free_thresh = float(meta.get("free_thresh", 0.196))
+    if not 0 <= free_thresh <= occupied_thresh <= 1:
+        raise WorldError(
+            f"{path}: free_thresh: expected 0 <= free_thresh ({free_thresh}) <= "
+            f"occupied_thresh ({occupied_thresh}) <= 1"
+        )
+    occupied = p > occupied_thresh
+    unknown = ~occupied & (p >= free_thresh)
+    solid = occupied | unknown
     # Image row 0 is the top of the map; grid row 0 is the bottom.
-    return OccupancyGrid(occupied[::-1].copy(), float(res), (float(origin[0]), float(origin[1])))
+    grid = OccupancyGrid(solid[::-1].copy(), float(res), (float(origin[0]), float(origin[1])))
+    return grid, int(unknown.sum())
 
 
 def grid_walls(grid: OccupancyGrid) -> list[np.ndarray]:
@@ -69,13 +86,13 @@ def world_from_ros_map(path: str | Path) -> World:
     World coordinates start at the map's lower-left corner; the map's own origin is kept in
     ``meta["ros_map"]["origin"]`` (world = map - origin).
     """
-    grid = read_ros_map(path)
+    grid, unknown = read_ros_map(path)
     ny, nx = grid.shape
     local = OccupancyGrid(grid.occupied, grid.resolution)
     return World(
         name=Path(path).stem,
         size=(nx * grid.resolution, ny * grid.resolution),
         walls=tuple(grid_walls(local)),
-        meta={"ros_map": {"origin": list(grid.origin)}},
+        meta={"ros_map": {"origin": list(grid.origin), "unknown_cells": unknown}},
         source=str(path),
     )

@@ -17,46 +17,9 @@ import numpy as np
 import shapely
 
 from dav import _core
-from dav.body.base import CasterBase
-from dav.world.laser import Laser
+from dav.geometry import wrap
 from dav.world.model import Person, World, WorldError
-
-
-@dataclass(frozen=True)
-class Limits:
-    """Speed and acceleration limits (thesis 4.3.1: v in [0, 1] m/s, omega in [-pi/2, pi/2])."""
-
-    v_min: float = 0.0
-    v_max: float = 1.0
-    v_lateral: float = 0.0  # |v_y| allowed; the navigator drives (v, omega) only
-    omega_max: float = math.pi / 2
-    accel: float = 1.0  # m/s^2
-    alpha: float = 2.0 * math.pi  # rad/s^2
-
-
-@dataclass(frozen=True)
-class Footprint:
-    """A rectangle centred on the robot (Dav's base: 700 mm x 700 mm, Table 2.1)."""
-
-    length: float = 0.7
-    width: float = 0.7
-
-    def corners(self, pose) -> np.ndarray:
-        x, y, yaw = pose
-        c, s = math.cos(yaw), math.sin(yaw)
-        hl, hw = self.length / 2, self.width / 2
-        local = ((hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw))
-        return np.array([(x + c * a - s * b, y + s * a + c * b) for a, b in local])
-
-    def distance_to(self, pose, px, py):
-        """Distance from points (scalars or arrays) to the rectangle (0 inside)."""
-        x, y, yaw = pose
-        c, s = math.cos(yaw), math.sin(yaw)
-        dx, dy = px - x, py - y
-        lx, ly = c * dx + s * dy, -s * dx + c * dy
-        ex = np.maximum(np.abs(lx) - self.length / 2, 0.0)
-        ey = np.maximum(np.abs(ly) - self.width / 2, 0.0)
-        return np.hypot(ex, ey)
+from dav.world.robot import RobotSpec
 
 
 class Crowd:
@@ -136,24 +99,21 @@ class StepResult:
 
 
 class Simulator:
-    """See the module docstring. ``seed`` makes every run reproducible."""
+    """See the module docstring. ``robot`` is the body simulated (default Dav's); ``seed``
+    makes every run reproducible."""
 
     def __init__(
         self,
         world: World,
         *,
-        laser: Laser | None = None,
-        base: CasterBase | None = None,
-        footprint: Footprint | None = None,
-        limits: Limits | None = None,
+        robot: RobotSpec | None = None,
         encoder_noise: float = 0.01,
         seed: int | None = None,
     ):
         self.world = world
-        self.laser = laser or Laser()
-        self.base = base or CasterBase()
-        self.footprint = footprint or Footprint()
-        self.limits = limits or Limits()
+        self.robot = robot or RobotSpec.dav()
+        self.laser, self.base = self.robot.laser, self.robot.base
+        self.footprint, self.limits = self.robot.footprint, self.robot.limits
         if not encoder_noise >= 0:
             raise ValueError(f"encoder_noise must be >= 0 (rad/s), got {encoder_noise}")
         self.encoder_noise = encoder_noise
@@ -308,7 +268,7 @@ class Simulator:
                 break
             self.pose = candidate
             self.phi = self.base.steer(self.phi, v, dt / n_sub)
-        self.pose[2] = math.remainder(self.pose[2], math.tau)
+        self.pose[2] = wrap(self.pose[2])
         self.velocity = v
         B = self.base.jacobian(self.phi)
         q_dot = B @ v

@@ -75,6 +75,10 @@ pub struct TreeStats {
     pub bytes: usize,
 }
 
+/// The layout of [`Tree::to_bytes`]; raised whenever a serialised field changes, so that a
+/// file of another layout is refused by its number instead of misread.
+pub const FORMAT_VERSION: u32 = 1;
+
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Tree {
     pub params: IhdrParams,
@@ -460,7 +464,78 @@ impl Tree {
             ))
         })?;
         tree.params.validate()?;
+        tree.check_structure()?;
         Ok(tree)
+    }
+
+    /// Checks what decoding cannot: every vector has its dimension, every child index points
+    /// forward to an existing node (so the tree has no cycle), every split has a child per
+    /// class. A tree that passes cannot index out of bounds when used.
+    pub fn check_structure(&self) -> Result<(), Error> {
+        let (dx, dy) = (self.dim_x, self.dim_y);
+        let fail = |i: usize, what: &str| {
+            Err(Error::Format(format!(
+                "inconsistent IHDR tree: node {i}: {what}"
+            )))
+        };
+        if dx == 0 || dy == 0 || self.nodes.is_empty() {
+            return Err(Error::Format("inconsistent IHDR tree: empty".into()));
+        }
+        if self.mean_x.mean.len() != dx || self.mean_y.mean.len() != dy {
+            return Err(Error::Format(
+                "inconsistent IHDR tree: input or output means".into(),
+            ));
+        }
+        for (i, node) in self.nodes.iter().enumerate() {
+            if node
+                .clusters
+                .iter()
+                .any(|c| c.x.len() != dx || c.y.len() != dy)
+            {
+                return fail(i, "a cluster of the wrong dimension");
+            }
+            match &node.kind {
+                Kind::Leaf { protos, .. } => {
+                    let n = protos.count.len();
+                    let ok = protos.dim_x == dx
+                        && protos.dim_y == dy
+                        && protos.x.len() == n * dx
+                        && protos.y.len() == n * dy
+                        && protos.u.len() == n * protos.dim_u
+                        && protos.id.len() == n;
+                    if !ok {
+                        return fail(i, "prototypes of the wrong sizes");
+                    }
+                }
+                Kind::Internal { split, children } => {
+                    let k = split.k;
+                    let m = children.len();
+                    let ok = m > 0
+                        && split.center.len() == dx
+                        && split.basis.len() == k * dx
+                        && split.offset.len() == k
+                        && split.means.len() == m
+                        && split.chol.len() == m
+                        && split.log_det.len() == m
+                        && split.means.iter().all(|v| v.len() == k)
+                        && split.chol.iter().all(|v| v.len() == k * k);
+                    if !ok {
+                        return fail(i, "a split of the wrong sizes");
+                    }
+                    if children.iter().any(|&c| c <= i || c >= self.nodes.len()) {
+                        return fail(i, "a child index out of order or out of range");
+                    }
+                    let projected = |c: usize| match &self.nodes[c].kind {
+                        Kind::Leaf { protos, .. } => protos.dim_u == k,
+                        Kind::Internal { .. } => true,
+                    };
+                    if !children.iter().all(|&c| projected(c)) {
+                        return fail(i, "a child leaf not projected on the split's subspace");
+                    }
+                }
+            }
+        }
+        Ok(())
     }
 }
 
@@ -495,6 +570,37 @@ mod tests {
         let (xs, ys) = stream(n);
         t.add_patterns(&xs, &ys).unwrap();
         t
+    }
+
+    #[test]
+    fn a_decoded_tree_whose_structure_is_inconsistent_is_refused() {
+        let t = grown(2000);
+        assert!(t.nodes.len() > 1, "the tree must have split");
+        assert!(Tree::from_bytes(&t.to_bytes().unwrap()).is_ok());
+        let mut cycle = t.clone();
+        if let Kind::Internal { children, .. } = &mut cycle.nodes[0].kind {
+            children[0] = 0; // the root its own child: a descent would never end
+        }
+        let e = Tree::from_bytes(&cycle.to_bytes().unwrap()).unwrap_err();
+        assert!(e.to_string().contains("node 0: a child index"), "{e}");
+        let mut short = t.clone();
+        short.nodes.last_mut().unwrap().clusters[0].x.pop();
+        let e = Tree::from_bytes(&short.to_bytes().unwrap()).unwrap_err();
+        assert!(e.to_string().contains("wrong dimension"), "{e}");
+        let mut protos = t.clone();
+        let leaf = protos
+            .nodes
+            .iter_mut()
+            .find(|n| matches!(n.kind, Kind::Leaf { .. }))
+            .unwrap();
+        if let Kind::Leaf { protos, .. } = &mut leaf.kind {
+            protos.id.push(99);
+        }
+        let e = Tree::from_bytes(&protos.to_bytes().unwrap()).unwrap_err();
+        assert!(
+            e.to_string().contains("prototypes of the wrong sizes"),
+            "{e}"
+        );
     }
 
     #[test]

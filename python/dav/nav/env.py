@@ -4,7 +4,15 @@ Observation (a dict): ``scan`` (the 361 laser ranges), ``velocity`` (the body ve
 (v_x, v_y, omega) estimated from the encoders, eq. 5.16) and ``heading`` (the direction to
 follow, in the robot frame: the straight bearing to the goal until a planner supplies one).
 Action: (v, omega). Reward: progress towards the goal in metres, -10 for a collision (which
-ends the episode), +10 on arrival within ``goal_radius``.
+ends the episode), +10 on arrival within ``goal_radius``. Each step is one cycle of the
+sensorimotor loop every experiment runs (:class:`~dav.nav.drive.Episode`), with the agent's
+action in it.
+
+>>> import gymnasium as gym, dav
+>>> env = gym.make("dav/Navigate-v0")
+>>> obs, info = env.reset(seed=0)
+>>> obs["scan"].shape
+(361,)
 """
 
 from __future__ import annotations
@@ -15,8 +23,11 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from dav.world.model import World, load_world
-from dav.world.sim import Limits, Simulator
+from dav.geometry import bearing_from
+from dav.nav.drive import Episode
+from dav.world import World, load_world
+from dav.world.robot import RobotSpec
+from dav.world.sim import Simulator
 
 
 class NavigateEnv(gym.Env):
@@ -30,7 +41,7 @@ class NavigateEnv(gym.Env):
         dt: float = 0.1,
         max_steps: int = 3000,
         goal_radius: float = 0.5,
-        limits: Limits | None = None,
+        robot: RobotSpec | None = None,
         render_mode: str | None = None,
         sim_options: dict | None = None,
     ):
@@ -45,7 +56,7 @@ class NavigateEnv(gym.Env):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
         self.dt, self.max_steps, self.goal_radius = dt, max_steps, goal_radius
-        self.sim = Simulator(self.world, limits=limits, **(sim_options or {}))
+        self.sim = Simulator(self.world, robot=robot, **(sim_options or {}))
         lim = self.sim.limits
         n = self.sim.laser.n_beams
         self.observation_space = spaces.Dict(
@@ -60,41 +71,39 @@ class NavigateEnv(gym.Env):
             np.array([lim.v_max, lim.omega_max]),
             dtype=np.float64,
         )
-        self._trail: list[np.ndarray] = []
-
-    def _heading(self, pose) -> float:
-        dx, dy = self.goal - pose[:2]
-        return math.remainder(math.atan2(dy, dx) - pose[2], math.tau)
+        self.episode: Episode | None = None
 
     def _obs(self, result) -> dict:
         return {
             "scan": result.scan,
             "velocity": result.velocity,
-            "heading": np.array([self._heading(result.pose)]),
+            "heading": np.array([bearing_from(result.pose, self.goal)]),
         }
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         sim_seed = int(self.np_random.integers(2**63)) if seed is not None else None
         result = self.sim.reset((options or {}).get("pose"), seed=sim_seed)
+        self.episode = Episode(
+            self.sim, None, goal=self.goal, goal_radius=self.goal_radius, dt=self.dt
+        )
         self.steps = 0
         self._distance = float(np.hypot(*(self.goal - result.pose[:2])))
-        self._trail = [result.pose]
         return self._obs(result), {"pose": result.pose}
 
     def step(self, action):
+        if self.episode is None:
+            raise RuntimeError("call reset() before step()")
         action = np.asarray(action, dtype=np.float64)
         if action.shape != (2,) or not np.isfinite(action).all():
             raise ValueError(f"action must be finite (v, omega), got {action}")
-        result = self.sim.step(
-            np.clip(action, self.action_space.low, self.action_space.high), self.dt
-        )
+        clipped = np.clip(action, self.action_space.low, self.action_space.high)
+        result = self.episode.cycle(clipped).result
         self.steps += 1
-        self._trail.append(result.pose)
         distance = float(np.hypot(*(self.goal - result.pose[:2])))
         reward = self._distance - distance
         self._distance = distance
-        arrived = distance <= self.goal_radius
+        arrived = self.episode.at_goal
         reward += 10.0 if arrived else 0.0
         reward -= 10.0 if result.collision else 0.0
         terminated = bool(arrived or result.collision)
@@ -110,7 +119,7 @@ class NavigateEnv(gym.Env):
 
         fig, (ax,) = figure(width=6.0, height=5.0)
         draw_world(ax, self.world, people_at=self.sim.circles())
-        draw_trajectory(ax, np.array(self._trail))
+        draw_trajectory(ax, np.array(self.episode.poses))
         draw_scan(
             ax, self.sim.pose, self.sim.scan, self.sim.laser.bearings, self.sim.laser.max_range
         )
@@ -121,8 +130,3 @@ class NavigateEnv(gym.Env):
 
         plt.close(fig)
         return image
-
-
-def register() -> None:
-    if "dav/Navigate-v0" not in gym.registry:
-        gym.register(id="dav/Navigate-v0", entry_point="dav.world.env:NavigateEnv")

@@ -10,35 +10,38 @@ trainers it intervenes only when the robot's own action is wrong: unsafe, or far
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from dav.geometry import wrap
 from dav.nav.arcs import arc_clearance, scan_points
+from dav.world.robot import RobotSpec
 
 CLEARANCE_CAP = 1.0  # m: the oracle's scores stop caring about clearance beyond this
 
 
 @dataclass
 class Oracle:
-    v_max: float = 1.0
-    omega_max: float = math.pi / 2
-    half_length: float = 0.35
-    half_width: float = 0.35
+    """See the module docstring; ``robot`` is the body it drives (footprint and limits)."""
+
+    robot: RobotSpec = field(default_factory=RobotSpec.dav)
     horizon: float = 2.0  # seconds an imposed arc must stay clear
     look_ahead: float = 1.0  # seconds over which the turn should meet the heading
     slow_clearance: float = 0.8  # side clearance (m) below which it slows down
     margin: float = 0.2  # the least clearance (m) an arc must keep to count as safe
     tolerance_v: float = 0.25  # m/s: a robot action this close is let through
     tolerance_omega: float = 0.35  # rad/s
-    accel: float = 1.0  # the base's limits (m/s^2, rad/s^2), to predict its real path
-    alpha: float = 2.0 * math.pi
     # Held back only by a heading far off its nose, it turns on the spot towards the heading
     # (False: towards the more open side, as when boxed in; for a brain that is not told the
     # heading, to which a turn chosen by the heading would be noise).
     turn_to_heading: bool = True
 
     def __post_init__(self) -> None:
+        lim, foot = self.robot.limits, self.robot.footprint
+        self.v_max, self.omega_max = lim.v_max, lim.omega_max
+        self.half_length, self.half_width = foot.half_length, foot.half_width
+        self.accel, self.alpha = lim.accel, lim.alpha  # to predict the base's real path
         v = np.linspace(0.0, self.v_max, 5)
         w = np.linspace(-self.omega_max, self.omega_max, 13)
         self._v, self._w = (a.ravel() for a in np.meshgrid(v, w))
@@ -84,9 +87,7 @@ class Oracle:
         if not moving.any():
             omega = self._spin(ranges, bearings, heading, not forward.any(), free)
             return np.array([0.0, omega])
-        turn_error = np.abs(
-            np.remainder(heading - self._w * self.look_ahead + math.pi, 2 * math.pi) - math.pi
-        )
+        turn_error = np.abs(wrap(heading - self._w * self.look_ahead))
         score = -0.5 * turn_error + self._v / self.v_max + 0.3 * clear
         best = int(np.argmax(np.where(moving, score, -np.inf)))
         return np.array([self._v[best], self._w[best]])

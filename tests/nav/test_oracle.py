@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from dav.nav.arcs import arc_clearance, scan_points
-from dav.teach.oracle import CLEARANCE_CAP, Oracle
+from dav.nav.oracle import CLEARANCE_CAP, Oracle
 
 
 def test_pruned_clearances_equal_the_full_computation():

@@ -1,0 +1,71 @@
+"""The named brains, teachers and planner that the experiments, ``dav train`` and
+``dav navigate`` share, so that a brain taught by one is driven the way the others drive it.
+
+Why each setting is what it is, with the ablations that chose it, is in
+``docs/experiments/attention.md`` and ``docs/experiments/navigate.md``.
+"""
+
+from __future__ import annotations
+
+from dav.learn import IHDRRegressor
+from dav.nav.context import Context
+from dav.nav.navigator import Brain
+from dav.nav.oracle import Oracle
+from dav.nav.planner import CostWeights, GridPlanner
+from dav.world.grid import rasterise
+from dav.world.model import World
+from dav.world.robot import RobotSpec
+
+THRESHOLD = 2.0  # T of eq. 5.5, metres (the thesis gives none)
+# The context's velocity part weighs less than its scan part (eq. 5.1 weighs every part alike):
+# at weight 1 the velocity counts as much as the whole scan and the tree goes on doing what it
+# does.
+VELOCITY_WEIGHT = 0.2
+PLANNER_COSTS = CostWeights(beta=1.0, delta=0.05)  # eqs. 5.12-5.13: length and repulsion
+
+
+def new_brain(attention: float | None, reach: float | None = None) -> Brain:
+    """A navigation brain with nearest-prototype leaves: a teacher's actions are multimodal (an
+    obstacle can be passed on either side) and a local regression would average the two ways
+    into the obstacle; the thesis's retrieval likewise picks one primed context."""
+    context = Context(weights={"v": VELOCITY_WEIGHT})
+    tree = IHDRRegressor(n_f=32, leaf_model="nn")
+    return Brain(tree=tree, attention=attention, context=context, reach=reach)
+
+
+def avoidance_brain() -> Brain:
+    """Example 1's brain (thesis 5.5.1): attention at T, no heading; sees the raw far readings."""
+    return new_brain(THRESHOLD)
+
+
+def goal_brain() -> Brain:
+    """Example 3's brain: goal headings in its context, and no reading beyond T. With nothing
+    nearer than T, eq. 5.5 attends to every reading, and the raw scan of an open room lies far
+    from every context taught in narrow scenes; cut at T, every open view is the same and the
+    heading decides (a departure from eq. 5.5's all-far case)."""
+    return new_brain(THRESHOLD, reach=THRESHOLD)
+
+
+def avoidance_teacher(robot: RobotSpec | None = None) -> Oracle:
+    """The teacher of obstacle avoidance: it keeps 0.5 m from what it sees, as the thesis's
+    trainers kept objects out of the laser's blind spots (5.6), and leaves a learner room to
+    err; its brains are not told the heading, so it turns on the spot to the open side."""
+    return Oracle(
+        robot or RobotSpec.dav(),
+        tolerance_v=0.15,
+        tolerance_omega=0.2,
+        margin=0.5,
+        turn_to_heading=False,
+    )
+
+
+def goal_teacher(robot: RobotSpec | None = None) -> Oracle:
+    """The teacher of goal-directed driving: it keeps the oracle's 0.2 m, because goals lie
+    near obstacles (Fig. 5.11) and a brain taught to keep 0.5 m stalls short of them."""
+    return Oracle(robot or RobotSpec.dav(), tolerance_v=0.15, tolerance_omega=0.2)
+
+
+def planner(world: World, *, unknown: bool = False, resolution: float = 0.1) -> GridPlanner:
+    """The grid planner of 5.3 on the world's map (``unknown``: with the obstacles it does
+    not know, as solid)."""
+    return GridPlanner(rasterise(world, resolution, unknown=unknown), PLANNER_COSTS)
