@@ -36,7 +36,7 @@ def main() -> None:
         browser = p.chromium.launch(
             executable_path="/usr/bin/chromium", headless=True, args=["--no-sandbox"]
         )
-        page = browser.new_context(viewport={"width": 1320, "height": 600}).new_page()
+        page = browser.new_context(viewport={"width": 1440, "height": 810}).new_page()
         page.goto(f"http://127.0.0.1:{args.port}/")
         page.wait_for_function("window.davState() !== null")
         time.sleep(1.5)

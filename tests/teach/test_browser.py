@@ -73,16 +73,13 @@ def test_a_click_in_the_laser_view_teaches_the_robot(served, page):
     before = page.evaluate("window.davState().samples")
     box = page.locator("#laser").bounding_box()
     # 3 m ahead and 1 m to the left of the robot, in the page's own robot-frame mapping.
-    cx, cy = page.evaluate(
-        "(() => { const L = document.getElementById('laser'); const s = L.height * 0.78 / 8;"
-        " return [L.width / 2 - 1.0 * s, L.height * 0.85 - 3.0 * s]; })()"
-    )
+    cx, cy = page.evaluate("window.davToCanvas(3.0, 1.0)")
     page.mouse.click(box["x"] + cx, box["y"] + cy)
     page.wait_for_function("window.davState().source === 'person'", timeout=5000)
     state = page.evaluate("window.davState()")
     v, w = session.impose_point(3.0, 1.0)  # the arc of eq. 5.14 through the clicked point
     session.release()
-    assert state["imposed"] == pytest.approx([v, w], abs=2e-3)
+    assert state["imposed"] == pytest.approx([v, w], abs=6e-3)  # within a pixel of the point
     assert state["command"] == pytest.approx(state["imposed"], abs=1e-4)
     assert state["samples"] > before
 
@@ -124,15 +121,56 @@ def test_one_page_teaches_at_a_time(served, page):
     assert session.teacher_on is False
 
 
-def test_the_speed_control_runs_more_cycles_per_tick(served, page):
+def test_the_speed_chosen_is_the_speed_delivered(served, page):
     session, url = served
+    session.set_teacher(False)  # cheap cycles: every speed fits in a tick here
     page.goto(url)
-    page.wait_for_function("window.davState() !== null")
+    page.wait_for_function("window.davState() !== null && window.davState().speeds.length == 4")
     page.keyboard.press("3")  # 5x
     page.wait_for_function("window.davState().speed === 5", timeout=5000)
-    page.locator("#speed").select_option("10")
-    page.wait_for_function("window.davState().speed === 10", timeout=5000)
     t0, w0 = page.evaluate("[window.davState().t, performance.now()]")
-    page.wait_for_function(f"window.davState().t > {t0} + 3", timeout=10000)
+    page.wait_for_function(f"window.davState().t > {t0} + 10", timeout=10000)
     t1, w1 = page.evaluate("[window.davState().t, performance.now()]")
-    assert (t1 - t0) / ((w1 - w0) / 1000) > 2.0  # faster than real time (10x when idle)
+    rate = (t1 - t0) / ((w1 - w0) / 1000)
+    assert 4.0 < rate < 6.0  # 5x asked, 5x delivered (not 3x, not 10x)
+    delivered = page.evaluate("window.davState().delivered")
+    assert 4.0 < delivered < 6.0
+    assert "delivered" in page.locator("#delivered").text_content()
+    # An imposed action holds half a second of wall-clock time even at 5x: 2.5 s simulated.
+    box = page.locator("#laser").bounding_box()
+    cx, cy = page.evaluate("window.davToCanvas(2.0, 0.0)")
+    page.mouse.click(box["x"] + cx, box["y"] + cy)
+    page.wait_for_function("window.davState().source === 'person'", timeout=5000)
+    t_on = page.evaluate("window.davState().t")
+    page.wait_for_function("window.davState().source !== 'person'", timeout=5000)
+    assert page.evaluate("window.davState().t") - t_on > 1.5
+
+
+@pytest.mark.parametrize("size", [(1280, 720), (1920, 1080)])
+def test_the_page_fills_the_window_and_plots_the_learning(served, page, size):
+    session, url = served
+    page.set_viewport_size({"width": size[0], "height": size[1]})
+    page.goto(url)
+    page.wait_for_function("window.davState() !== null && window.davHistory().length >= 3")
+
+    def box(selector):
+        return page.locator(selector).bounding_box()
+
+    world, laser = box("#top"), box("#laser")
+    # the world view is large, the laser view beside it, everything above the fold
+    assert world["width"] > 0.45 * size[0] and world["height"] > 0.5 * size[1]
+    assert laser["x"] >= world["x"] + world["width"] and laser["width"] > 300
+    for selector in ("#top", "#laser", "#good", "#speed", "#message", "#plot-collisions"):
+        b = box(selector)
+        assert b["y"] + b["height"] <= size[1] + 1 and b["x"] + b["width"] <= size[0] + 1, selector
+    # the plots draw the learning history (something other than the background)
+    inked = page.evaluate(
+        "(() => { const C = document.getElementById('plot-samples');"
+        " const d = C.getContext('2d').getImageData(0, 0, C.width, C.height).data;"
+        " let n = 0; for (let i = 0; i < d.length; i += 4) if (d[i + 2] > 150 && d[i] < 100) n++;"
+        " return n; })()"
+    )
+    assert inked > 20  # the blue line of samples learned
+    assert page.errors == []
+    ARTEFACTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(ARTEFACTS / f"teach-{size[0]}x{size[1]}.png"))

@@ -16,7 +16,33 @@ def hub(tmp_path):
     s.recorder.close()
 
 
+def test_only_the_speeds_this_machine_delivers_are_offered(hub):
+    hub.session.cycle_ms = 30.0  # a slow cycle: 2 fit in the 80 ms budget of a tick, 5 do not
+    assert hub.speeds() == [1, 2]
+    reply = hub.command(1, {"type": "speed", "speed": 5})
+    assert "more than this machine delivers" in reply["message"] and hub.speed == 1
+    hub.session.cycle_ms = 5.0
+    assert hub.speeds() == [1, 2, 5, 10]
+    assert hub.command(1, {"type": "speed", "speed": 10}) is None and hub.speed == 10
+    hub.session.cycle_ms = 12.0  # the cycles grew slower: 10 no longer fits
+    hub.keep_pace(sim_seconds=0.6, wall_seconds=0.1)
+    assert hub.speed == 5 and "lowered from 10x to 5x" in hub.notice
+    assert json.loads(hub.state(1))["speeds"] == [1, 2, 5]
+
+
+def test_the_history_records_learning_once_a_simulated_second(hub):
+    s = hub.session
+    for _ in range(35):
+        s.cycle()
+    points = list(s.history)
+    assert [p["t"] for p in points] == [0.1, 1.1, 2.1, 3.1]
+    assert points[-1]["samples"] == s.brain.samples > 0  # the scripted teacher taught
+    assert 0 < points[-1]["corrected"] <= 1
+    assert json.loads(hub.state(1))["point"] == points[-1]
+
+
 def test_commands_reach_the_session(hub):
+    hub.session.cycle_ms = 5.0  # as if cycles were cheap, so that 5x is offered
     assert hub.command(1, {"type": "teacher", "on": False}) is None
     assert hub.session.teacher_on is False
     reply = hub.command(1, {"type": "impose", "v": 2.0, "omega": -9.0})

@@ -20,16 +20,18 @@ def session(tmp_path):
 
 def test_a_click_imposes_the_arc_through_it_and_trains_the_brain(session):
     session.set_teacher(False)
+    now = [100.0]
+    session.clock = lambda: now[0]  # wall-clock time, advanced by hand
     v, w = session.impose_point(2.0, 0.5)
     assert (v, w) == pytest.approx(arc_command(2.0, 0.5))
     assert w == pytest.approx(v * 2 * 0.5 / (2.0**2 + 0.5**2))  # omega = v / r, r = d^2 / 2y
     c = session.cycle()
     assert c.source == "person" and c.action == pytest.approx([v, w])
     assert session.brain.samples == 1
-    # The action stays imposed for HOLD seconds of simulated time, then the brain drives.
-    cycles = int(round(HOLD / 0.1))
-    sources = [session.cycle().source for _ in range(cycles + 1)]
-    assert sources[: cycles - 1] == ["person"] * (cycles - 1) and sources[-1] == "brain"
+    # The action stays imposed for HOLD seconds of wall-clock time, however many cycles run.
+    assert [session.cycle().source for _ in range(20)] == ["person"] * 20
+    now[0] += HOLD + 0.01
+    assert session.cycle().source == "brain"
 
 
 def test_the_scripted_teacher_trains_while_the_robot_performs(session):

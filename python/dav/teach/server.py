@@ -33,6 +33,7 @@ CYCLE = 0.1  # the mental cycle (s)
 AUTOSAVE = 30.0  # seconds between autosaves
 TEACHER_TIMEOUT = 10.0  # seconds of silence after which another page may teach
 SPEEDS = (1, 2, 5, 10)  # simulated time against wall time
+BUDGET = 0.8  # the share of a 0.1 s tick the cycles of one tick may take
 
 
 class Hub:
@@ -45,6 +46,16 @@ class Hub:
         self._last_command = 0.0
         self._ids = itertools.count(1)
         self.speed = 1  # mental cycles per 0.1 s of wall time (simulated time runs faster)
+        self.delivered = 1.0  # simulated seconds per wall second, as measured
+        self.tick_ms = 0.0  # what a tick's broadcast costs, besides its cycles
+        self.notice = ""  # a word for the pages, e.g. why the speed was lowered
+
+    def speeds(self) -> list[int]:
+        """The speeds this machine can deliver: those whose cycles fit in a tick's budget, as
+        the cycles cost now (1 always)."""
+        room = BUDGET * 1e3 * CYCLE - self.tick_ms
+        cost = max(self.session.cycle_ms, 1e-3)
+        return [s for s in SPEEDS if s == 1 or s * cost <= room]
 
     def may_teach(self, page: int) -> bool:
         free = self.teacher is None or time.monotonic() - self._last_command > TEACHER_TIMEOUT
@@ -83,7 +94,13 @@ class Hub:
                 speed = int(msg["speed"])
                 if speed not in SPEEDS:
                     raise ValueError(f"speed must be one of {SPEEDS}, got {speed}")
+                if speed not in self.speeds():
+                    raise ValueError(
+                        f"speed {speed}x is more than this machine delivers now (a cycle takes "
+                        f"{self.session.cycle_ms:.1f} ms; up to {max(self.speeds())}x)"
+                    )
                 self.speed = speed
+                self.notice = ""
             elif kind in ("save", "load") and "path" in msg:
                 raise ValueError("a page names a brain by its file name ('name'), not by a path")
             elif kind == "save":
@@ -106,18 +123,38 @@ class Hub:
             "type": "state",
             "teaching": teaching,
             "speed": self.speed,
+            "speeds": self.speeds(),
+            "delivered": round(self.delivered, 2),
+            "notice": self.notice,
         }
         return json.dumps(snap, separators=(",", ":"))
 
     async def broadcast(self) -> None:
         if not self.pages:
             return
-        snapshot = self.session.snapshot()  # once per cycle, however many pages watch
+        t0 = time.perf_counter()
+        snapshot = self.session.snapshot()  # once per tick, however many pages watch
         for page, ws in list(self.pages.items()):
             try:
                 await ws.send_text(self.state(page, snapshot))
             except (WebSocketDisconnect, RuntimeError):
                 self.leave(page)
+        ms = 1e3 * (time.perf_counter() - t0)
+        self.tick_ms = ms if self.tick_ms == 0 else 0.9 * self.tick_ms + 0.1 * ms
+
+    def keep_pace(self, sim_seconds: float, wall_seconds: float) -> None:
+        """Measures the speed delivered, and lowers the speed asked when the cycles have grown
+        too slow for it (the tree grows; the teacher's checks cost), saying so."""
+        if wall_seconds > 0:
+            now = sim_seconds / wall_seconds
+            self.delivered = 0.8 * self.delivered + 0.2 * now
+        offered = self.speeds()
+        if self.speed not in offered:
+            self.notice = (
+                f"speed lowered from {self.speed}x to {max(offered)}x: a cycle now takes "
+                f"{self.session.cycle_ms:.1f} ms"
+            )
+            self.speed = max(offered)
 
     def join(self, ws: WebSocket) -> int:
         """Registers a page; returns its number."""
@@ -135,10 +172,15 @@ class Hub:
         loop = asyncio.get_running_loop()
         deadline = loop.time()
         saved = loop.time()
+        last, sim_last = loop.time(), self.session.sim.time
         while True:
             for _ in range(self.speed if not self.session.paused else 0):
                 self.session.cycle()
             await self.broadcast()
+            now = loop.time()
+            if not self.session.paused:
+                self.keep_pace(self.session.sim.time - sim_last, now - last)
+            last, sim_last = now, self.session.sim.time
             if loop.time() - saved >= AUTOSAVE:
                 self.session.save()
                 saved = loop.time()

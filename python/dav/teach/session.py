@@ -13,6 +13,8 @@ from __future__ import annotations
 import math
 import os
 import time
+from collections import deque
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +28,9 @@ from dav.teach.recording import Recorder
 from dav.world import load_world
 from dav.world.sim import Simulator
 
-HOLD = 0.5  # seconds of simulated time a click keeps its action imposed
+HOLD = 0.5  # seconds of wall-clock time a click keeps its action imposed, whatever the speed
+HISTORY_EVERY = 1.0  # simulated seconds between two points of the learning history
+CORRECTED_WINDOW = 100  # cycles over which the share corrected by a teacher is counted
 
 
 class Session:
@@ -49,6 +53,8 @@ class Session:
         (``brain-2.dav``, ...), which is never overwritten.
     teacher : bool
         Whether the scripted teacher starts switched on.
+    clock : callable
+        Wall-clock seconds (``time.monotonic``): how long a click holds its action.
     """
 
     def __init__(
@@ -61,7 +67,9 @@ class Session:
         teacher: bool = True,
         new: bool = False,
         seed: int = 0,
+        clock: Callable[[], float] = time.monotonic,
     ):
+        self.clock = clock
         self.world = load_world(world)
         self.folder = Path(folder)
         self.folder.mkdir(parents=True, exist_ok=True)
@@ -88,11 +96,15 @@ class Session:
         self.recorder = Recorder(
             self.recording, {"world": self.world.name, "loop": str(int(loop is not None))}
         )
-        self.imposed: tuple[np.ndarray, float] | None = None  # (action, until sim time)
+        self.imposed: tuple[np.ndarray, float] | None = None  # (action, until clock time)
+        # the learning over time, one point a simulated second, the last hour of it
+        self.history: deque[dict] = deque(maxlen=3600)
+        self._sources: deque[str] = deque(maxlen=CORRECTED_WINDOW)
         self.rewards = {"good": 0, "bad": 0}
         self.cycle_ms = 0.0
         self.saved_samples = self.brain.samples
         self.last: Cycle | None = None
+        self._collisions_before = 0  # collisions of the episodes before a reset
         self._start_episode()
 
     def _start_episode(self) -> None:
@@ -109,14 +121,15 @@ class Session:
     # -- commands ------------------------------------------------------------------------------
 
     def impose(self, v: float, omega: float) -> tuple[float, float]:
-        """Imposes (v, omega), clipped to the robot's limits, for the next ``HOLD`` seconds."""
+        """Imposes (v, omega), clipped to the robot's limits, for the next ``HOLD`` seconds of
+        wall-clock time (so that a person sees it held at any speed)."""
         lim = self.sim.limits
         if not (math.isfinite(v) and math.isfinite(omega)):
             raise ValueError(f"an imposed action must be finite, got ({v}, {omega})")
         a = np.array(
             [min(max(v, lim.v_min), lim.v_max), min(max(omega, -lim.omega_max), lim.omega_max)]
         )
-        self.imposed = (a, self.sim.time + HOLD)
+        self.imposed = (a, self.clock() + HOLD)
         return float(a[0]), float(a[1])
 
     def impose_point(self, px: float, py: float) -> tuple[float, float]:
@@ -144,6 +157,7 @@ class Session:
         """The robot back at the world's start (the brain keeps what it learned)."""
         self.sim.reset()
         self.imposed = None
+        self._collisions_before += self.episode.collisions
         self._start_episode()
 
     def save(self, path: str | os.PathLike[str] | None = None) -> Path:
@@ -189,7 +203,7 @@ class Session:
         imposed = None
         if self.imposed is not None:
             action, until = self.imposed
-            if self.sim.time < until:
+            if self.clock() < until:
                 imposed = action
             else:
                 self.imposed = None
@@ -197,11 +211,26 @@ class Session:
         if c.source in ("person", "teacher"):
             self.recorder.sample(self.sim.time, c.scan, c.velocity, c.heading, c.action, c.source)
         self.last = c
+        self._sources.append(c.source)
+        if not self.history or self.sim.time >= self.history[-1]["t"] + HISTORY_EVERY - 1e-9:
+            self.history.append(self._point())
         ms = 1e3 * (time.perf_counter() - t0)
         self.cycle_ms = ms if self.cycle_ms == 0 else 0.9 * self.cycle_ms + 0.1 * ms
         return c
 
     # -- what the page shows -------------------------------------------------------------------
+
+    def _point(self) -> dict:
+        """One point of the learning history: what a teacher watches to see the robot learn."""
+        corrected = sum(s in ("person", "teacher") for s in self._sources)
+        stats = self.brain.tree.tree_stats() if self.brain.samples else {}
+        return {
+            "t": round(self.sim.time, 1),
+            "samples": self.brain.samples,
+            "prototypes": stats.get("prototypes", 0),
+            "corrected": round(corrected / max(len(self._sources), 1), 3),
+            "collisions": self.episode.collisions + self._collisions_before,
+        }
 
     def scene(self) -> dict:
         """What a page needs once: the world's geometry, the laser's bearings, the trail so far."""
@@ -222,6 +251,7 @@ class Session:
             "brain_name": self.save_to.name,
             "resumed": self.resumed,
             "trail": trail.round(2).tolist(),
+            "history": list(self.history),
         }
 
     def snapshot(self) -> dict:
@@ -255,6 +285,7 @@ class Session:
             "paused": self.paused,
             "laps": None if self.route is None else round(self.route.laps, 3),
             "unsaved": self.brain.samples - self.saved_samples,
+            "point": self.history[-1] if self.history else None,
         }
 
 
