@@ -210,3 +210,24 @@ def test_replay_and_teach_name_bad_input(tmp_path):
     bad.write_bytes(b"garbage")
     result = runner.invoke(app, ["teach", "--brain", str(bad), "--seconds", "1"])
     assert result.exit_code != 0 and "--brain" in result.output
+
+
+def test_every_cli_error_is_one_line_naming_the_option(tmp_path):
+    cases = [
+        (["train", "--world", "msu-floor2", "--out", "x.dav", "--minutes", "-1"], "--minutes"),
+        (["replay", str(tmp_path / "missing.mcap"), "--brain", "b.dav"], "No such file"),
+        (["navigate", "--world", "nowhere", "--brain", "b.dav", "--wander"], "--world"),
+        (
+            ["navigate", "--world", "msu-floor2", "--brain", str(tmp_path / "b.dav"), "--wander"],
+            "--brain",
+        ),
+        (["experiment", "no-such"], "unknown experiment"),
+        (["world", "show"], "Missing"),
+    ]
+    for args, named in cases:
+        result = runner.invoke(app, args)
+        lines = [line for line in result.output.splitlines() if line.strip()]
+        assert result.exit_code == 2, (args, result.output)
+        assert len(lines) == 1 and lines[0].startswith("dav: error: "), (args, result.output)
+        assert named in lines[0], (args, lines[0])
+        assert "Traceback" not in result.output and "Errno" not in result.output

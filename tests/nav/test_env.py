@@ -12,21 +12,21 @@ from gymnasium.utils.env_checker import check_env
 import dav  # noqa: F401  (registers dav/Navigate-v0)
 from dav.world import parse_world
 
-BOX = """\
-name: box
-size: [10.0, 6.0]
-walls: [[[0, 0], [10, 0], [10, 6], [0, 6], [0, 0]]]
-start: [2.0, 1.5, 0.0]
-goals: {G1: [9.0, 3.0]}
+HALL = """\
+name: hall
+size: [12.0, 5.0]
+walls: [[[0, 0], [12, 0], [12, 5], [0, 5], [0, 0]]]
+start: [1.5, 2.0, 0.0]
+goals: {G1: [10.5, 3.0]}
 """
 
 
 def test_navigate_env_passes_the_gymnasium_checker_and_renders():
-    env = gym.make("dav/Navigate-v0", world=parse_world(BOX), render_mode="rgb_array")
+    env = gym.make("dav/Navigate-v0", world=parse_world(HALL), render_mode="rgb_array")
     check_env(env.unwrapped, skip_render_check=False)
     obs, info = env.reset(seed=5)
     assert obs["scan"].shape == (361,)
-    assert obs["heading"][0] == pytest.approx(math.atan2(1.5, 7.0))
+    assert obs["heading"][0] == pytest.approx(math.atan2(1.0, 9.0))
     frame = env.render()
     assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8
     total = 0.0

@@ -110,15 +110,25 @@ def test_rasterise_marks_walls_and_respects_the_unknown_flag():
     assert 100 <= extra <= 144
 
 
+def free_map(rows: int = 20, cols: int = 30) -> np.ndarray:
+    return np.full((rows, cols), 254, dtype=np.uint8)  # free: p = 1/255 < free_thresh
+
+
+def write_ros_map(folder, pixels: np.ndarray, resolution: float, origin: str, extra: str = ""):
+    """A map_server map (PGM + YAML, trinary thresholds) in ``folder``; returns the YAML."""
+    Image.fromarray(pixels).save(folder / "map.pgm")
+    (folder / "map.yaml").write_text(
+        f"image: map.pgm\nresolution: {resolution}\norigin: {origin}\n"
+        f"occupied_thresh: 0.65\nfree_thresh: 0.196\n{extra}"
+    )
+    return folder / "map.yaml"
+
+
 def test_ros_map_server_maps_are_read(tmp_path):
-    pixels = np.full((20, 30), 254, dtype=np.uint8)  # free
+    pixels = free_map()
     pixels[0, :] = 0  # top row occupied (image row 0 is the map's top)
     pixels[:, 29] = 0
-    Image.fromarray(pixels).save(tmp_path / "map.pgm")
-    (tmp_path / "map.yaml").write_text(
-        "image: map.pgm\nresolution: 0.05\norigin: [-1.0, -2.0, 0.0]\nnegate: 0\n"
-        "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
-    )
+    write_ros_map(tmp_path, pixels, 0.05, "[-1.0, -2.0, 0.0]", "negate: 0\n")
     grid, unknown = read_ros_map(tmp_path / "map.yaml")
     assert unknown == 0
     assert grid.shape == (20, 30) and grid.origin == (-1.0, -2.0)
@@ -137,14 +147,10 @@ def test_ros_map_errors_name_the_key(tmp_path):
 
 
 def test_unknown_cells_of_a_ros_map_are_solid_not_free(tmp_path):
-    pixels = np.full((20, 30), 254, dtype=np.uint8)  # free: p = 1/255 < free_thresh
+    pixels = free_map()
     pixels[5:10, 10:20] = 205  # map_saver's unknown grey: p = 0.196..0.65
     pixels[0, 0] = 0  # one occupied cell
-    Image.fromarray(pixels).save(tmp_path / "map.pgm")
-    (tmp_path / "map.yaml").write_text(
-        "image: map.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\n"
-        "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
-    )
+    write_ros_map(tmp_path, pixels, 0.1, "[0.0, 0.0, 0.0]")
     grid, unknown = read_ros_map(tmp_path / "map.yaml")
     assert unknown == 50
     assert grid.occupied.sum() == 51

@@ -12,6 +12,8 @@ import math
 
 import numpy as np
 
+from dav.world.robot import RobotSpec
+
 
 def arc_command(
     px: float, py: float, gain: float = 0.5, v_max: float = 1.0, omega_max: float = math.pi / 2
@@ -95,3 +97,20 @@ def arc_clearance(
     before = np.arange(len(times))[None, :] < first[:, None]
     least = np.where(before, gap, np.inf).min(axis=1)
     return free_time.reshape(shape), least.reshape(shape)
+
+
+def robot_arc_clearance(points, v, omega, robot: RobotSpec, horizon: float, start=(0.0, 0.0)):
+    """:func:`arc_clearance` for a robot's footprint and acceleration limits, stepped every
+    0.2 s (what the scripted teacher and the dynamic window check)."""
+    foot, lim = robot.footprint, robot.limits
+    return arc_clearance(
+        points,
+        v,
+        omega,
+        foot.half_length,
+        foot.half_width,
+        horizon,
+        dt=0.2,
+        start=start,
+        limits=(lim.accel, lim.alpha),
+    )

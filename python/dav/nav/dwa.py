@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dav.geometry import wrap
-from dav.nav.arcs import arc_clearance, scan_points
+from dav.nav.arcs import robot_arc_clearance, scan_points
 from dav.world.robot import RobotSpec
 
 
@@ -37,7 +37,7 @@ class DynamicWindow:
         heading: float,
         velocity=(0.0, 0.0),
     ) -> np.ndarray:
-        lim, foot = self.robot.limits, self.robot.footprint
+        lim = self.robot.limits
         v0, w0 = (float(c) for c in velocity)
         v = np.linspace(
             max(0.0, v0 - lim.accel * self.dt),
@@ -51,17 +51,7 @@ class DynamicWindow:
         )
         V, W = (a.ravel() for a in np.meshgrid(v, w))
         pts = scan_points(ranges[::2], bearings[::2], max_range)
-        free, clear = arc_clearance(
-            pts,
-            V,
-            W,
-            foot.half_length,
-            foot.half_width,
-            self.horizon,
-            dt=0.2,
-            start=(v0, w0),
-            limits=(lim.accel, lim.alpha),
-        )
+        free, clear = robot_arc_clearance(pts, V, W, self.robot, self.horizon, start=(v0, w0))
         # Admissible: keeps the margin, and can brake to a stop within the free distance.
         admissible = (V * V / (2 * lim.accel) <= V * free + 1e-9) & (clear >= self.margin)
         admissible &= free > self.dt

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dav.geometry import wrap
-from dav.nav.arcs import arc_clearance, scan_points
+from dav.nav.arcs import robot_arc_clearance, scan_points
 from dav.world.robot import RobotSpec
 
 CLEARANCE_CAP = 1.0  # m: the oracle's scores stop caring about clearance beyond this
@@ -41,7 +41,6 @@ class Oracle:
         lim, foot = self.robot.limits, self.robot.footprint
         self.v_max, self.omega_max = lim.v_max, lim.omega_max
         self.half_length, self.half_width = foot.half_length, foot.half_width
-        self.accel, self.alpha = lim.accel, lim.alpha  # to predict the base's real path
         v = np.linspace(0.0, self.v_max, 5)
         w = np.linspace(-self.omega_max, self.omega_max, 13)
         self._v, self._w = (a.ravel() for a in np.meshgrid(v, w))
@@ -52,17 +51,7 @@ class Oracle:
         fastest = max(float(np.max(np.abs(v))), abs(float(velocity[0])))
         reach = fastest * self.horizon + math.hypot(self.half_length, self.half_width)
         pts = pts[np.hypot(pts[:, 0], pts[:, 1]) <= reach + CLEARANCE_CAP]
-        free, clear = arc_clearance(
-            pts,
-            v,
-            w,
-            self.half_length,
-            self.half_width,
-            self.horizon,
-            dt=0.2,
-            start=velocity,
-            limits=(self.accel, self.alpha),
-        )
+        free, clear = robot_arc_clearance(pts, v, w, self.robot, self.horizon, start=velocity)
         return free, np.minimum(clear, CLEARANCE_CAP)
 
     def action(
