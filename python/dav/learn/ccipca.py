@@ -29,9 +29,7 @@ class CCIPCA(PicklesCore, ClassNamePrefixFeaturesOutMixin, TransformerMixin, Bas
     amnesic : Amnesic or None
         The amnesic schedule of eq. 3.13 for both the mean and the eigenvectors (eq. 3.9 with
         l = mu(n)). None takes ``Amnesic(b=4.0)``: the thesis gives l "typically from 2 to 4",
-        and at d = 5632 the upper end converged faster both early and late in
-        ``bench/ccipca.py`` (top-5 |cos| 0.973 / 0.996 at 5k / 20k samples, against 0.956 /
-        0.993 with b = 2).
+        and the upper end converged faster (``docs/benchmarks.md``).
 
     Attributes
     ----------

@@ -33,9 +33,8 @@ class Brain:
     The context statistics (the means and scatters of eq. 5.1, and r-bar of eq. 5.3) are
     estimated over the first ``settle`` samples and then held. A prototype is a context
     normalised by the statistics of the moment it was stored, so statistics that kept moving
-    would carry every stored prototype away from the contexts it stands for: the attention
-    experiment's tree taught that way lasts 3 minutes from 0.62 of 40 corridor starts, against
-    0.97 for one that settles (``bench/attention_levers.py``). While the statistics settle,
+    would carry every stored prototype away from the contexts it stands for (the ablation is in
+    ``docs/experiments/attention.md``). While the statistics settle,
     the brain keeps its samples and rebuilds its tree from them with every new one (a few
     milliseconds), so it performs while it learns from the first sample on.
 
@@ -60,12 +59,10 @@ class Brain:
         """An empty brain for on-line teaching: imposed actions replace the stored ones of
         similar contexts (thesis 4.3.1).
 
-        On a loop (wall following, thesis 4.3.1) there is no heading in the context, and the
-        settings are the ones measured best by ``dav experiment wall-following`` (floor 2 ->
-        floor 3): attention T = 4 m, so that the wall ahead is seen before the turn (T = 2 m:
-        0.6 laps, then a collision), and the velocity part weighted 0.2: at 1 the tree copies
-        its last action and drives straight into the wall of a turn it missed (1.6 laps, 2-3
-        collisions); at 0.2 or 0 it drives two laps with 0.6 m clearance.
+        On a loop (wall following, thesis 4.3.1) there is no heading in the context; attention
+        T = 4 m, so that the wall ahead is seen before the turn, and the velocity part weighs
+        0.2, or the tree copies its last action and misses turns (the settings' measurements
+        are in ``docs/experiments/wall-following.md``).
         """
         if not loop:
             return cls(tree=IHDRRegressor(replace_outputs=True))
