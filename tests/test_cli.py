@@ -135,12 +135,6 @@ def test_a_pass_runs_from_one_end_of_the_corridor_to_the_other():
 
 
 def test_experiment_barn_quick(tmp_path):
-    from dav.experiments.barn import BARN
-
-    if not BARN.exists():
-        import pytest
-
-        pytest.skip("shared/benchmarks/barn is not beside the repository")
     result = runner.invoke(app, ["experiment", "barn", "--quick", "--out", str(tmp_path)])
     assert result.exit_code == 0, result.output
     m = json.loads((tmp_path / "results.json").read_text())["metrics"]
@@ -231,3 +225,21 @@ def test_every_cli_error_is_one_line_naming_the_option(tmp_path):
         assert len(lines) == 1 and lines[0].startswith("dav: error: "), (args, result.output)
         assert named in lines[0], (args, lines[0])
         assert "Traceback" not in result.output and "Errno" not in result.output
+
+
+def test_version_names_the_package_and_the_core_build():
+    import subprocess
+
+    from dav import __version__
+
+    result = runner.invoke(app, ["--version"])
+    assert result.exit_code == 0
+    line = result.output.strip()
+    assert line.startswith(f"dav {__version__} (Rust core {__version__} ")
+    head = subprocess.run(
+        ["git", "rev-parse", "--short=12", "HEAD"], capture_output=True, text=True, check=False
+    )
+    built_from = line.split()[5]
+    # the core names a commit of this repository (the one it was built at, maybe older)
+    ok = subprocess.run(["git", "cat-file", "-e", built_from], capture_output=True, check=False)
+    assert head.returncode != 0 or ok.returncode == 0, line

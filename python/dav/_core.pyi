@@ -6,6 +6,7 @@ from numpy.typing import NDArray
 
 F64 = NDArray[np.float64]
 
+def build_info() -> str: ...
 def amnesic_weights(n: int, n1: float, n2: float, b: float, d: float) -> tuple[float, float]: ...
 
 class AmnesicStats:

@@ -37,8 +37,23 @@ app = typer.Typer(
 )
 
 
+def _version(show: bool) -> None:
+    if show:
+        from dav import __version__, _core
+
+        typer.echo(f"dav {__version__} (Rust core {_core.build_info()})")
+        raise typer.Exit()
+
+
 @app.callback()
-def main() -> None:
+def main(
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version", callback=_version, is_eager=True, help="The version, and the core's."
+        ),
+    ] = False,
+) -> None:
     """Dav in software."""
 
 
@@ -51,6 +66,10 @@ def experiment(
     workers: Annotated[int, typer.Option(help="Worker processes for independent runs.")] = 2,
     ray: Annotated[
         str | None, typer.Option(help="Run the trials on Ray: auto, local or host:port.")
+    ] = None,
+    worlds: Annotated[
+        Path | None,
+        typer.Option(help="barn: a folder of converted worlds (barn-NNN.yaml), not the package's."),
     ] = None,
 ) -> None:
     """Re-runs an experiment of the dissertation; writes OUT/results.json and PNG plots."""
@@ -66,6 +85,17 @@ def experiment(
             f"unknown experiment {name!r}; known: {', '.join(sorted(EXPERIMENTS))}",
             param_hint="NAME",
         )
+    if worlds is not None:
+        from dav.experiments import barn
+
+        if name != "barn":
+            raise typer.BadParameter(
+                f"only barn takes a world folder, not {name}", param_hint="--worlds"
+            )
+        try:
+            barn.check_folder(worlds)
+        except ValueError as e:
+            raise typer.BadParameter(str(e), param_hint="--worlds") from None
     execute(
         name,
         EXPERIMENTS[name],
@@ -74,6 +104,7 @@ def experiment(
         out=out if out is not None else Path("results") / name,
         workers=workers,
         ray=ray,
+        worlds=worlds,
     )
 
 
@@ -88,6 +119,27 @@ def world_list() -> None:
 
     for name in builtin_worlds():
         typer.echo(name)
+    typer.echo("barn-000 ... barn-299  (the 300 BARN benchmark worlds)")
+
+
+@world_app.command("import-barn")
+def world_import_barn(
+    checkout: Annotated[
+        Path, typer.Argument(help="A the-barn-challenge checkout (or its worlds/BARN folder).")
+    ],
+    out_dir: Annotated[Path, typer.Argument(help="Folder to write barn-NNN.yaml to.")],
+) -> None:
+    """Converts the BARN worlds of a the-barn-challenge checkout (Gazebo world_N.world and
+    path_files/path_N.npy) into world files, by the rules of the package's BARN notice; use
+    them with `dav experiment barn --worlds OUT_DIR`."""
+    from dav.world import WorldError
+    from dav.world.barn import import_barn
+
+    try:
+        written = import_barn(checkout, out_dir)
+    except (WorldError, ValueError) as e:
+        raise typer.BadParameter(str(e), param_hint="CHECKOUT") from None
+    typer.echo(f"{out_dir}: {len(written)} BARN worlds written")
 
 
 @world_app.command("show")

@@ -1,7 +1,5 @@
 """World files: the format, its errors, built-in worlds, the BARN worlds, ROS maps."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 from PIL import Image
@@ -10,8 +8,6 @@ from dav.world import WorldError, builtin_worlds, load_world, parse_world
 from dav.world.grid import rasterise
 from dav.world.rosmap import read_ros_map
 from dav.world.sim import Simulator
-
-BARN = Path(__file__).resolve().parents[3] / "shared" / "benchmarks" / "barn" / "worlds"
 
 BOX = """\
 name: box
@@ -81,15 +77,6 @@ def test_every_builtin_world_loads_and_its_start_is_free():
     w = load_world("unknown-obstacles")
     assert w.start == (4.8, 3.0, 0.0) and w.goals["G3"] == (18.6, 27.6)
     assert all(not ob.known for ob in w.obstacles)
-
-
-@pytest.mark.skipif(not BARN.exists(), reason="shared/benchmarks/barn is not beside the repo")
-def test_all_300_barn_worlds_load():
-    files = sorted(BARN.glob("*.yaml"))
-    assert len(files) == 300
-    for f in files:
-        w = load_world(f)
-        assert w.benchmarks["barn"] and len(w.obstacles) > 100 and w.goals
 
 
 def test_unknown_world_names_the_built_in_ones():

@@ -47,6 +47,21 @@ fn schedule(n1: f64, n2: f64, b: f64, d: f64) -> PyResult<Amnesic> {
     Amnesic::new(n1, n2, b, d).map_err(err)
 }
 
+/// The core's version, commit and profile, e.g. "0.1.0 3f2a9c1b7d4e release".
+#[pyfunction]
+fn build_info() -> String {
+    let profile = if cfg!(debug_assertions) {
+        "debug"
+    } else {
+        "release"
+    };
+    format!(
+        "{} {} {profile}",
+        env!("CARGO_PKG_VERSION"),
+        env!("DAV_GIT_HASH")
+    )
+}
+
 /// Weights ((n-1-mu)/n, (1+mu)/n) of the n-th sample under the schedule (eq. 3.13).
 #[pyfunction]
 fn amnesic_weights(n: u64, n1: f64, n2: f64, b: f64, d: f64) -> PyResult<(f64, f64)> {
@@ -622,6 +637,7 @@ impl GridPlannerCore {
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(amnesic_weights, m)?)?;
+    m.add_function(wrap_pyfunction!(build_info, m)?)?;
     m.add_class::<AmnesicStats>()?;
     m.add_class::<CcipcaCore>()?;
     m.add_class::<IhdrCore>()?;

@@ -1,4 +1,5 @@
-"""Experiment ``barn``: the 300 worlds of the BARN benchmark (``../shared/benchmarks/barn``).
+"""Experiment ``barn``: the 300 worlds of the BARN benchmark, built into the package
+(:mod:`dav.world.barn`), or a folder of converted ones (``--worlds DIR``: ``barn-NNN.yaml``).
 
 The rules of the benchmark's README: a Jackal-sized robot (0.51 m x 0.43 m, 2 m/s) starts at
 ``start`` with the goal 10 m ahead; success within 1 m of it; failure on any collision or after
@@ -27,7 +28,6 @@ from dav.world import load_world
 from dav.world.robot import RobotSpec
 from dav.world.sim import Simulator
 
-BARN = Path(__file__).resolve().parents[4] / "shared" / "benchmarks" / "barn" / "worlds"
 JACKAL = RobotSpec.jackal()
 PUBLISHED_DWA = {
     "success": 0.88,
@@ -38,15 +38,15 @@ PUBLISHED_DWA = {
 }
 
 
-def barn_dir() -> Path:
-    if not BARN.exists():
-        raise FileNotFoundError(f"the BARN worlds are not at {BARN} (shared/ beside the repo)")
-    return BARN
+def barn_world(index: int, folder: Path | None):
+    """World ``index``: the package's, or ``folder``'s ``barn-NNN.yaml``."""
+    name = f"barn-{index:03d}"
+    return load_world(name if folder is None else folder / f"{name}.yaml")
 
 
 def one_run(args) -> dict:
-    index, run, driver, brain_path, seed = args
-    world = load_world(barn_dir() / f"barn-{index:03d}.yaml")
+    index, run, driver, brain_path, seed, folder = args
+    world = barn_world(index, folder)
     sim = Simulator(world, seed=seed, robot=JACKAL)
     planner = presets.planner(world, unknown=True)
     goal = world.goals["G1"]
@@ -80,8 +80,18 @@ def one_run(args) -> dict:
     }
 
 
+TEST_WORLDS = list(range(0, 300, 6))  # the benchmark's 50-world test subset
+
+
+def check_folder(folder: Path) -> None:
+    """Raises ValueError naming the first test world that ``folder`` lacks."""
+    for index in TEST_WORLDS:
+        if not (folder / f"barn-{index:03d}.yaml").is_file():
+            raise ValueError(f"{folder} has no barn-{index:03d}.yaml (the test subset needs it)")
+
+
 def run(ctx: Context) -> Report:
-    worlds = list(range(0, 300, 6))[: 5 if ctx.quick else 50]
+    worlds = TEST_WORLDS[: 5 if ctx.quick else 50]
     runs = 1 if ctx.quick else 10
     teacher = Oracle(JACKAL, margin=0.1)
     with ctx.progress() as bar:
@@ -91,7 +101,7 @@ def run(ctx: Context) -> Report:
         metrics = {}
         for driver in ("learned", "dwa"):
             jobs = [
-                (w, k, driver, brain_path, ctx.seed * 100_000 + w * 10 + k)
+                (w, k, driver, brain_path, ctx.seed * 100_000 + w * 10 + k, ctx.worlds)
                 for w in worlds
                 for k in range(runs)
             ]

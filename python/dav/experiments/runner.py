@@ -28,6 +28,7 @@ class Context:
     out: Path
     workers: int = 2
     ray: str | None = None  # a Ray address ("auto", "local", host:port) for the trials
+    worlds: Path | None = None  # a folder of world files, for the experiments that take one
     console: Console = field(default_factory=Console)
 
     def rng(self, stream: int = 0) -> np.random.Generator:
@@ -105,6 +106,7 @@ def execute(
     out: Path,
     workers: int = 2,
     ray: str | None = None,
+    worlds: Path | None = None,
     console: Console | None = None,
 ) -> Path:
     if workers < 1:
@@ -116,6 +118,7 @@ def execute(
         out=out,
         workers=workers,
         ray=ray,
+        worlds=worlds,
         console=console or Console(),
     )
     out.mkdir(parents=True, exist_ok=True)

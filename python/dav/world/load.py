@@ -11,6 +11,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from dav.world import barn
 from dav.world.model import World, WorldError, parse_world
 from dav.world.rosmap import world_from_ros_map
 
@@ -18,19 +19,25 @@ DATA_DIR = Path(__file__).parent / "data"
 
 
 def builtin_worlds() -> list[str]:
+    """The names of the worlds drawn after the thesis's figures (the BARN worlds, barn-000 to
+    barn-299, are built in too)."""
     return sorted(p.stem for p in DATA_DIR.glob("*.yaml"))
 
 
 def load_world(name_or_path: str | Path) -> World:
-    """A built-in world by name (see :func:`builtin_worlds`) or a world file by path; a ROS
-    map_server YAML (with an ``image`` key) is read as an occupancy map."""
+    """A built-in world by name (see :func:`builtin_worlds`; ``barn-NNN`` for the BARN
+    worlds) or a world file by path; a ROS map_server YAML (with an ``image`` key) is read as
+    an occupancy map."""
+    index = barn.index_of(str(name_or_path))
+    if index is not None and not Path(name_or_path).exists():
+        return barn.barn_world(index)
     path = Path(name_or_path)
     if not path.exists() and (DATA_DIR / f"{name_or_path}.yaml").exists():
         path = DATA_DIR / f"{name_or_path}.yaml"
     if not path.exists():
         raise WorldError(
             f"{name_or_path}: no such world file or built-in world "
-            f"(built-in: {', '.join(builtin_worlds())})"
+            f"(built-in: {', '.join(builtin_worlds())}, barn-000 to barn-299)"
         )
     try:
         text = path.read_text()
