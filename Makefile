@@ -6,13 +6,19 @@ VENV    := .venv
 PY      := $(VENV)/bin/python
 BUILT   := $(VENV)/.dav-built
 DEV     := $(VENV)/.dav-dev
+ORACLES := $(VENV)/.dav-oracles
+# The packages of one optional-dependencies group of pyproject.toml, one a line.
+EXTRA    = $(PY) -c "import sys, tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies'][sys.argv[1]]))"
+PIP      = xargs -d '\n' $(PY) -m pip install --quiet --disable-pip-version-check
 SOURCES := Cargo.toml pyproject.toml $(shell find crates -name '*.rs' -o -name 'Cargo.toml')
 
-.PHONY: install install-dev run run-quick test test-rust test-python lint bench clean
+.PHONY: install install-dev install-oracles run run-quick test test-rust test-python lint bench clean
 
 install: $(BUILT)
 
 install-dev: $(DEV)
+
+install-oracles: $(ORACLES)
 
 $(PY):
 	@echo "making the virtual environment $(VENV)"
@@ -27,8 +33,12 @@ $(BUILT): $(PY) $(SOURCES)
 
 $(DEV): $(BUILT) pyproject.toml
 	@echo "installing the test and lint tools (the 'dev' extras of pyproject.toml)"
-	@$(PY) -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']['dev']))" \
-		| xargs -d '\n' $(PY) -m pip install --quiet --disable-pip-version-check
+	@$(EXTRA) dev | $(PIP)
+	@touch $@
+
+$(ORACLES): $(DEV) pyproject.toml
+	@echo "installing the Robotics Toolbox and Pinocchio, the body tests' oracles (about 550 MB)"
+	@$(EXTRA) oracles | $(PIP)
 	@touch $@
 
 run: $(BUILT)

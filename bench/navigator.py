@@ -17,23 +17,21 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from dav.learn import IHDRRegressor  # noqa: E402
+from dav.nav import presets  # noqa: E402
 from dav.nav.drive import drive  # noqa: E402
-from dav.nav.navigator import Brain  # noqa: E402
-from dav.nav.oracle import Oracle  # noqa: E402
 from dav.world import load_world  # noqa: E402
 from dav.world.sim import Simulator  # noqa: E402
 
 
 def main() -> None:
     world = load_world("corridor-obstacles")
-    brain = Brain(tree=IHDRRegressor(n_f=32))
+    brain = presets.avoidance_brain()  # the brain the experiments teach
     t0 = time.perf_counter()
     taught = drive(
         Simulator(world, seed=0),
         brain,
         seconds=240,
-        teacher=Oracle(tolerance_v=0.15, tolerance_omega=0.2),
+        teacher=presets.avoidance_teacher(),
     )
     teach_s = time.perf_counter() - t0
     sim = Simulator(world, seed=1)

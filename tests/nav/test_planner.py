@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from dav import _core
+from dav.nav import presets
 from dav.nav.planner import CostWeights, GridPlanner, HeadingSmoother, repulsion
 from dav.world import parse_world
 from dav.world.grid import rasterise
@@ -146,7 +147,7 @@ goals: {G: [18.0, 2.0]}
 
 def test_replanning_never_walks_into_a_newly_seen_obstacle():
     world = parse_world(CORRIDOR)
-    planner = GridPlanner(rasterise(world, 0.1), CostWeights(beta=1.0, delta=0.05))
+    planner = presets.planner(world)  # the experiments' planner: length and repulsion
     planner.plan(world.goals["G"])
     pose = np.array(world.start)
     before = planner.path(pose)

@@ -1,0 +1,69 @@
+"""Dav's body from its data file (``data/dav.yaml``): the joint inventory of Table 2.1 and
+Fig. 2.2, the D-H chains of Tables 2.2-2.4, and the whole-body chains composed from them.
+
+>>> sorted(chains())[:3]
+['arm', 'left_camera', 'left_hand']
+>>> chain("left_hand").joints[:3]
+('torso_roll', 'torso_pitch', 'left_arm_1')
+>>> len(joints())  # Table 2.1's 43 less one that the thesis does not place (see the data)
+42
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cache
+from importlib import resources
+
+import numpy as np
+import yaml
+
+from dav.body.chain import Chain, Link
+
+
+@dataclass(frozen=True)
+class Joint:
+    name: str
+    group: str
+    lower: float
+    upper: float
+
+
+@cache
+def _data() -> dict:
+    return yaml.safe_load(resources.files("dav.body").joinpath("data/dav.yaml").read_text())
+
+
+def joints() -> dict[str, Joint]:
+    """Every degree of freedom by name, in the file's order (the hands' are assumed)."""
+    return {n: Joint(n, g, float(lo), float(hi)) for n, (g, lo, hi) in _data()["joints"].items()}
+
+
+def _links(table: str, prefix: str = "") -> list[Link]:
+    return [
+        Link(prefix + joint, float(a), math.radians(alpha), float(d))
+        for joint, a, alpha, d in _data()["dh"][table]
+    ]
+
+
+@cache
+def chains() -> dict[str, Chain]:
+    """The chains by name: the D-H tables alone (``arm``, ``neck``, ``neck_right``,
+    ``torso_left``, ``torso_right``, ``torso_neck``) and the whole-body chains from the base
+    frame (``left_hand``, ``right_hand``, ``left_camera``, ``right_camera``)."""
+    out = {name: Chain(name, _links(name)) for name in _data()["dh"]}
+    mount = np.eye(4)
+    mount[2, 3] = float(_data()["torso_height"])
+    for name, (torso, limb, *prefix) in _data()["whole_body"].items():
+        links = _links(torso) + _links(limb, prefix[0] if prefix else "")
+        out[name] = Chain(name, links, base=mount)
+    return out
+
+
+def chain(name: str) -> Chain:
+    """One chain by name (see :func:`chains`)."""
+    known = chains()
+    if name not in known:
+        raise ValueError(f"unknown chain {name!r}; Dav's chains: {', '.join(sorted(known))}")
+    return known[name]
