@@ -85,24 +85,10 @@ def test_the_robotics_toolbox_agrees(name):
         np.testing.assert_allclose(c.jacobian(q), robot.jacob0(q), atol=1e-12)
 
 
-def pinocchio_model(c):
-    pin = pytest.importorskip("pinocchio")
-    model = pin.Model()
-    parent, placement = 0, pin.SE3(c.base[:3, :3], c.base[:3, 3])
-    for link in c.links:  # joint i turns about z_{i-1}; then Tz(d) Tx(a) Rx(alpha) to frame i
-        parent = model.addJoint(parent, pin.JointModelRZ(), placement, link.joint)
-        rx = pin.utils.rotate("x", link.alpha)
-        placement = pin.SE3(np.eye(3), np.array([0.0, 0.0, link.d])) * pin.SE3(
-            rx, np.array([link.a, 0.0, 0.0])
-        )
-    frame = model.addFrame(pin.Frame("end", parent, 0, placement, pin.FrameType.OP_FRAME))
-    return pin, model, frame
-
-
 @pytest.mark.parametrize("name", ALL)
-def test_pinocchio_agrees(name):
+def test_pinocchio_agrees(name, pinocchio_of):
     c = chain(name)
-    pin, model, frame = pinocchio_model(c)
+    pin, model, frame = pinocchio_of(c)
     data = model.createData()
     for _ in range(5):
         q = RNG.uniform(-np.pi, np.pi, c.n)

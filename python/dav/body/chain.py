@@ -38,9 +38,10 @@ class Link:
     d: float
 
 
-def link_transform(theta: float, link: Link) -> np.ndarray:
-    """A_i of the module docstring."""
-    ct, st = math.cos(theta), math.sin(theta)
+def link_transform(theta, link: Link) -> np.ndarray:
+    """A_i of the module docstring (theta may be complex: the dynamics differentiate through
+    it by complex steps)."""
+    ct, st = np.cos(theta), np.sin(theta)
     ca, sa = math.cos(link.alpha), math.sin(link.alpha)
     return np.array(
         [
@@ -96,8 +97,11 @@ class Chain:
 
     def frames(self, q) -> np.ndarray:
         """The base frame and every link's frame, (n + 1, 4, 4), in the mount's frame."""
-        q = self.values(q)
-        out = np.empty((self.n + 1, 4, 4))
+        return self.frames_of(self.values(q))
+
+    def frames_of(self, q: np.ndarray) -> np.ndarray:
+        """:meth:`frames` for an array already checked, of floats or of complex numbers."""
+        out = np.empty((self.n + 1, 4, 4), dtype=np.result_type(q, np.float64))
         out[0] = self.base
         for i, (theta, link) in enumerate(zip(q, self.links, strict=True)):
             out[i + 1] = out[i] @ link_transform(theta, link)

@@ -20,6 +20,7 @@ import numpy as np
 import yaml
 
 from dav.body.chain import Chain, Link
+from dav.body.dynamics import Dynamics, LinkInertia
 
 
 @dataclass(frozen=True)
@@ -59,6 +60,20 @@ def chains() -> dict[str, Chain]:
         links = _links(torso) + _links(limb, prefix[0] if prefix else "")
         out[name] = Chain(name, links, base=mount)
     return out
+
+
+def _inertias(table: str) -> list[LinkInertia]:
+    return [LinkInertia(float(m), c, i) for m, c, i in _data()["inertia"][table]]
+
+
+@cache
+def dynamics(name: str) -> Dynamics:
+    """The dynamic model of a chain (see :func:`chains`), with the assumed link inertias of
+    the data file."""
+    c = chain(name)
+    spec = _data()["whole_body"].get(name)
+    tables = [name] if spec is None else spec[:2]
+    return Dynamics(c, [k for t in tables for k in _inertias(t)])
 
 
 def chain(name: str) -> Chain:

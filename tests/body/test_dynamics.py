@@ -1,0 +1,116 @@
+"""Lagrange-Euler dynamics (eqs. 2.13-2.18): its identities, energy, and Pinocchio's
+recursive algorithms (CRBA, RNEA) as an independent implementation."""
+
+import numpy as np
+import pytest
+
+from dav.body import Chain, Link, chain, dynamics
+from dav.body.dynamics import Dynamics, LinkInertia
+
+RNG = np.random.default_rng(11)
+CHAINS = ["arm", "neck", "torso_left", "left_hand", "right_camera"]
+
+
+@pytest.mark.parametrize("name", CHAINS)
+def test_the_inertia_matrix_is_symmetric_positive_definite_and_d_dot_minus_2c_skew(name):
+    d = dynamics(name)
+    for _ in range(3):
+        q, qd = RNG.uniform(-1.5, 1.5, d.n), RNG.uniform(-2, 2, d.n)
+        D = d.inertia(q)
+        np.testing.assert_allclose(D, D.T, atol=1e-12)
+        assert np.linalg.eigvalsh(D).min() > 0
+        D_dot = np.einsum("ikj,i->kj", d.inertia_derivatives(q), qd)
+        N = D_dot - 2 * d.coriolis(q, qd)
+        np.testing.assert_allclose(N + N.T, 0, atol=1e-10)
+
+
+def test_the_complex_step_derivative_matches_central_differences():
+    d = dynamics("arm")
+    q = RNG.uniform(-1, 1, 7)
+    h = 1e-6
+    for i in range(7):
+        e = np.zeros(7)
+        e[i] = h
+        fd = (d.inertia(q + e) - d.inertia(q - e)) / (2 * h)
+        np.testing.assert_allclose(d.inertia_derivatives(q)[i], fd, atol=1e-8)
+
+
+def test_gravity_is_the_gradient_of_the_potential():
+    d = dynamics("left_hand")
+    q = RNG.uniform(-1, 1, d.n)
+    h = 1e-6
+    grad = [(d.potential(q + h * e) - d.potential(q - h * e)) / (2 * h) for e in np.eye(d.n)]
+    np.testing.assert_allclose(d.gravity_torques(q), grad, atol=1e-7)
+
+
+def test_energy_is_conserved_in_frictionless_free_motion():
+    d = dynamics("arm")
+    q, qd = np.array([0.3, 0.8, -0.4, -1.2, 0.5, 0.7, -0.2]), np.zeros(7)
+    energy = d.kinetic(q, qd) + d.potential(q)
+
+    def f(state):
+        q, qd = state[:7], state[7:]
+        return np.concatenate([qd, d.forward(q, qd, np.zeros(7))])
+
+    state, dt = np.concatenate([q, qd]), 1e-3
+    for _ in range(1000):  # one second of falling, RK4
+        k1 = f(state)
+        k2 = f(state + dt / 2 * k1)
+        k3 = f(state + dt / 2 * k2)
+        k4 = f(state + dt * k3)
+        state = state + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    q, qd = state[:7], state[7:]
+    assert d.kinetic(q, qd) > 1.0  # it really moved
+    assert d.kinetic(q, qd) + d.potential(q) == pytest.approx(energy, abs=1e-6)
+
+
+def test_inverse_and_forward_dynamics_are_inverses():
+    d = dynamics("arm")
+    q, qd, qdd = (RNG.uniform(-1, 1, 7) for _ in range(3))
+    np.testing.assert_allclose(d.forward(q, qd, d.inverse(q, qd, qdd)), qdd, atol=1e-9)
+
+
+def test_bad_inertias_are_refused():
+    with pytest.raises(ValueError, match="mass must be finite and >= 0"):
+        LinkInertia(-1.0, [0, 0, 0], [1, 1, 1])
+    with pytest.raises(ValueError, match="positive semi-definite"):
+        LinkInertia(1.0, [0, 0, 0], [1, -1, 1])
+    with pytest.raises(ValueError, match="has 7 links, got 2"):
+        Dynamics(chain("arm"), [LinkInertia(1.0, [0, 0, 0], [1, 1, 1])] * 2)
+
+
+@pytest.mark.parametrize("name", CHAINS)
+def test_pinocchio_agrees(name, pinocchio_of):
+    d = dynamics(name)
+    pin, model, _ = pinocchio_of(d.chain, d.links)
+    model.gravity.linear = d.gravity
+    data = model.createData()
+    for _ in range(3):
+        q, qd, qdd = (RNG.uniform(-1.5, 1.5, d.n) for _ in range(3))
+        M = pin.crba(model, data, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        np.testing.assert_allclose(d.inertia(q), M, atol=1e-10)
+        np.testing.assert_allclose(
+            d.gravity_torques(q), pin.computeGeneralizedGravity(model, data, q), atol=1e-10
+        )
+        np.testing.assert_allclose(
+            d.coriolis(q, qd) @ qd,
+            pin.rnea(model, data, q, qd, np.zeros(d.n)) - d.gravity_torques(q),
+            atol=1e-9,
+        )
+        np.testing.assert_allclose(
+            d.inverse(q, qd, qdd), pin.rnea(model, data, q, qd, qdd), atol=1e-9
+        )
+
+
+def test_the_robotics_toolboxs_puma_560_torques_come_out_of_the_general_code():
+    rtb = pytest.importorskip("roboticstoolbox")
+    puma = rtb.models.DH.Puma560().nofriction(coulomb=True, viscous=True)
+    for link in puma.links:
+        link.Jm = 0.0  # the motors' armature inertia is the motor model's, not the chain's
+    c = Chain("puma560", [Link(f"j{i}", k.a, k.alpha, k.d) for i, k in enumerate(puma.links)])
+    d = Dynamics(c, [LinkInertia(k.m, k.r, k.I) for k in puma.links], gravity=puma.gravity)
+    qd, qdd = np.array([0.1, -0.2, 0.3, 0.4, -0.5, 0.6]), np.array([0.5, 0.4, -0.3, 0.2, 0.1, -0.6])
+    for q in (puma.qz, puma.qn, puma.qr):
+        np.testing.assert_allclose(d.inverse(q, qd, qdd), puma.rne(q, qd, qdd), atol=1e-9)
+        np.testing.assert_allclose(d.gravity_torques(q), puma.gravload(q), atol=1e-9)
