@@ -3,6 +3,7 @@
 import json
 
 import numpy as np
+import pytest
 from typer.testing import CliRunner
 
 from dav.cli import app
@@ -243,3 +244,13 @@ def test_version_names_the_package_and_the_core_build():
     # the core names a commit of this repository (the one it was built at, maybe older)
     ok = subprocess.run(["git", "cat-file", "-e", built_from], capture_output=True, check=False)
     assert head.returncode != 0 or ok.returncode == 0, line
+
+
+def test_experiment_joint_control_quick(tmp_path):
+    result = runner.invoke(app, ["experiment", "joint-control", "--quick", "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    m = json.loads((tmp_path / "results.json").read_text())["metrics"]
+    assert m["hold_pd_rms_error"] == pytest.approx(m["hold_pd_predicted_error"], rel=0.05)
+    assert m["hold_gravity_pd_rms_error"] < 1e-9 < m["hold_pd_rms_error"]
+    assert m["move_gravity_pd_damping_rms_error"] < 1e-3 < m["move_pd_rms_error"]
+    assert (tmp_path / "joint_errors.png").stat().st_size > 10_000

@@ -114,3 +114,54 @@ def test_the_robotics_toolboxs_puma_560_torques_come_out_of_the_general_code():
     for q in (puma.qz, puma.qn, puma.qr):
         np.testing.assert_allclose(d.inverse(q, qd, qdd), puma.rne(q, qd, qdd), atol=1e-9)
         np.testing.assert_allclose(d.gravity_torques(q), puma.gravload(q), atol=1e-9)
+
+
+@pytest.mark.parametrize("name", CHAINS)
+def test_newton_euler_gives_the_lagrange_euler_torques(name):
+    from dav.body.newton_euler import inverse_dynamics
+
+    d = dynamics(name)
+    for _ in range(3):
+        q, qd, qdd = (RNG.uniform(-1.5, 1.5, d.n) for _ in range(3))
+        np.testing.assert_allclose(
+            inverse_dynamics(d, q, qd, qdd), d.inverse(q, qd, qdd), atol=1e-10
+        )
+
+
+def test_pd_sags_by_g_over_kp_and_gravity_compensation_holds_the_pose():
+    from dav.body.control import Actuated, GravityPD, JointPD, gains, track
+    from dav.body.model import motors
+
+    plant = Actuated(dynamics("arm"), motors("arm"))
+    q0 = np.array([0.3, 0.9, -0.4, -1.0, 0.5, 0.6, -0.2])
+
+    def hold(t):
+        return q0, np.zeros(7), np.zeros(7)
+
+    kp, kd = gains(plant, q0, 20.0)
+    _, q, _ = track(plant, JointPD(kp, kd), hold, 3.0, dt=2e-3)  # 6 of the slowest time constants
+    # at rest, Kp e = -g(q): the sag balances gravity (eq. 2.35 with c_k = g_k)
+    np.testing.assert_allclose(
+        kp * (q[-1] - q0), -plant.model.gravity_torques(q[-1]), rtol=5e-3, atol=1e-3
+    )
+    assert np.abs(q[-1] - q0).max() > 0.02  # a visible sag at the shoulder
+    _, q, _ = track(plant, GravityPD(kp, kd), hold, 1.5, dt=2e-3)
+    assert np.abs(q - q0).max() < 1e-9  # compensated: it never leaves the pose
+
+
+def test_the_motor_without_inductance_is_the_limit_of_the_full_model():
+    from dav.body.motor import DCMotor
+
+    motor = DCMotor(0.0302, 0.0302, 0.299, 8.2e-5, 1.42e-5, 1.0e-5, 0.00625)
+    t, w, _ = motor.simulate(12.0, 10 * motor.time_constant, 1e-5)
+    steady = (motor.ka / motor.r) * 12.0 / (motor.bm + motor.ka * motor.kb / motor.r)  # eq. 2.23
+    assert w[-1] == pytest.approx(steady, rel=1e-4)
+    gap = np.abs(w - motor.speed_step(12.0, t)).max() / steady
+    small_l = DCMotor(0.0302, 0.0302, 0.299, 8.2e-6, 1.42e-5, 1.0e-5, 0.00625)
+    t, w_small, _ = small_l.simulate(12.0, 10 * motor.time_constant, 1e-6)
+    gap_small = np.abs(w_small - small_l.speed_step(12.0, t)).max() / steady
+    assert gap < 0.1 and gap_small < gap / 5  # the simplification improves as L/R shrinks
+    assert motor.torque(motor.volts(3.0)) == pytest.approx(3.0)
+    assert motor.reflected_inertia == pytest.approx(1.42e-5 / 0.00625**2)
+    with pytest.raises(ValueError, match="DCMotor.r must be positive"):
+        DCMotor(0.03, 0.03, 0.0, 1e-4, 1e-5, 0.0, 0.01)

@@ -76,6 +76,16 @@ def dynamics(name: str) -> Dynamics:
     return Dynamics(c, [k for t in tables for k in _inertias(t)])
 
 
+def motors(name: str) -> list:
+    """The DC motors of a chain's joints (assumed; see the data file)."""
+    from dav.body.motor import DCMotor
+
+    table = _data()["motors"]
+    if name not in table:
+        raise ValueError(f"no motors are given for {name!r}; for: {', '.join(table)}")
+    return [DCMotor(*row) for row in table[name]]
+
+
 def chain(name: str) -> Chain:
     """One chain by name (see :func:`chains`)."""
     known = chains()
