@@ -254,3 +254,15 @@ def test_experiment_joint_control_quick(tmp_path):
     assert m["hold_gravity_pd_rms_error"] < 1e-9 < m["hold_pd_rms_error"]
     assert m["move_gravity_pd_damping_rms_error"] < 1e-3 < m["move_pd_rms_error"]
     assert (tmp_path / "joint_errors.png").stat().st_size > 10_000
+
+
+def test_experiment_base_circle_quick(tmp_path):
+    result = runner.invoke(app, ["experiment", "base-circle", "--quick", "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    m = json.loads((tmp_path / "results.json").read_text())["metrics"]
+    assert m["nominal_rms_radial_error"] <= 0.02
+    assert m["heavy_rms_radial_error"] <= 0.05 and m["heavy_max_radial_error"] <= 0.15
+    assert m["heavy_rms_radial_error"] > 5 * m["nominal_rms_radial_error"]  # the mismatch shows
+    assert m["noisy_dead_reckoning_drift"] > 0.005  # noise makes the estimate part from truth
+    assert m["unsynced_aligned_after"] <= 1.0
+    assert (tmp_path / "base_circle.png").stat().st_size > 10_000

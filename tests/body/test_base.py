@@ -61,3 +61,23 @@ def test_bad_geometry_and_shapes_are_refused():
         CasterBase(b=0.0)
     with pytest.raises(ValueError, match="4 steering angles"):
         BASE.jacobian(np.zeros(3))
+
+
+def test_the_pfaffian_constraints_annihilate_their_null_space():
+    base = CasterBase()
+    phi = np.random.default_rng(3).uniform(-np.pi, np.pi, 4)
+    A, S = base.pfaffian(phi)
+    assert A.shape == (8, 11) and S.shape == (11, 3)
+    np.testing.assert_allclose(A @ S, 0.0, atol=1e-15)
+    assert np.linalg.matrix_rank(S) == 3
+
+
+def test_the_jacobian_rate_is_the_derivative_of_b_along_the_motion():
+    base = CasterBase()
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        phi, v = rng.uniform(-np.pi, np.pi, 4), rng.normal(size=3)
+        h = 1e-6
+        phi_dot = (base.jacobian(phi) @ v)[0::2]
+        fd = (base.jacobian(phi + h * phi_dot) - base.jacobian(phi - h * phi_dot)) @ v / (2 * h)
+        np.testing.assert_allclose(base.jacobian_rate(phi, v), fd, atol=1e-6)

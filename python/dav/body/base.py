@@ -96,3 +96,36 @@ class CasterBase:
         """Least-squares body velocity from joint rates, v = (B^T B)^-1 B^T q_dot (eq. 5.16)."""
         v, *_ = np.linalg.lstsq(self.jacobian(phi), np.asarray(q_dot, dtype=np.float64), rcond=None)
         return v
+
+    def jacobian_derivatives(self, phi: np.ndarray) -> np.ndarray:
+        """dB/dphi_k for each caster k, (4, 8, 3): B depends on the steering angles only, each
+        caster's two rows on its own angle (eqs. 2.52-2.54 for our B)."""
+        phi = np.asarray(phi, dtype=np.float64)
+        s, c = np.sin(phi), np.cos(phi)
+        px, py = self.pivots.T
+        out = np.zeros((4, 8, 3))
+        for k in range(4):
+            out[k, 2 * k] = [
+                -c[k] / self.b,
+                -s[k] / self.b,
+                (-px[k] * s[k] + py[k] * c[k]) / self.b,
+            ]
+            out[k, 2 * k + 1] = [
+                -s[k] / self.r,
+                c[k] / self.r,
+                (px[k] * c[k] + py[k] * s[k]) / self.r,
+            ]
+        return out
+
+    def jacobian_rate(self, phi: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """B' v along the motion, sum_k (dB/dphi_k v) phi_k' with phi' the steering rows of
+        B v (eq. 2.51), 8 values."""
+        v = np.asarray(v, dtype=np.float64)
+        steering = (self.jacobian(phi) @ v)[0::2]
+        return np.einsum("kij,j,k->i", self.jacobian_derivatives(phi), v, steering)
+
+    def pfaffian(self, phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(A, S) of eqs. 2.40-2.42 for q_v = (q, x): the constraints A q_v' = 0 with
+        A = [I, -B] (8 x 11), and the basis of their null space S = [B; I] (11 x 3)."""
+        B = self.jacobian(phi)
+        return np.hstack([np.eye(8), -B]), np.vstack([B, np.eye(3)])

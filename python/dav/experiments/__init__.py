@@ -6,6 +6,7 @@ Each module holds one experiment as ``run(ctx) -> Report`` (see :mod:`.runner`).
 from dav.experiments import (
     attention,
     barn,
+    base_circle,
     corner,
     crowd,
     ihdr_cross,
@@ -18,6 +19,7 @@ from dav.experiments import (
 EXPERIMENTS = {
     "attention": attention.run,
     "barn": barn.run,
+    "base-circle": base_circle.run,
     "corner": corner.run,
     "crowd": crowd.run,
     "ihdr-cross": ihdr_cross.run,
