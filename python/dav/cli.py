@@ -167,6 +167,18 @@ def _world(name: str):
         raise typer.BadParameter(str(e), param_hint="--world") from None
 
 
+body_app = typer.Typer(help="Dav's body: its model for other tools.", no_args_is_help=True)
+app.add_typer(body_app, name="body")
+
+
+@body_app.command("urdf")
+def body_urdf() -> None:
+    """Prints the body's kinematic tree and assumed inertias as URDF (dav body urdf > dav.urdf)."""
+    from dav.body.urdf import to_urdf
+
+    typer.echo(to_urdf(), nl=False)
+
+
 @app.command()
 def train(
     world: Annotated[str, typer.Option(help="A built-in world or a world file.")],

@@ -41,11 +41,17 @@ def joints() -> dict[str, Joint]:
     return {n: Joint(n, g, float(lo), float(hi)) for n, (g, lo, hi) in _data()["joints"].items()}
 
 
-def _links(table: str, prefix: str = "") -> list[Link]:
+def dh_links(table: str, prefix: str = "") -> list[Link]:
+    """The D-H rows of one table of the data file (joint names prefixed)."""
     return [
         Link(prefix + joint, float(a), math.radians(alpha), float(d))
         for joint, a, alpha, d in _data()["dh"][table]
     ]
+
+
+def torso_height() -> float:
+    """The height of the torso's frame 0 above the floor (assumed, m)."""
+    return float(_data()["torso_height"])
 
 
 @cache
@@ -53,16 +59,17 @@ def chains() -> dict[str, Chain]:
     """The chains by name: the D-H tables alone (``arm``, ``neck``, ``neck_right``,
     ``torso_left``, ``torso_right``, ``torso_neck``) and the whole-body chains from the base
     frame (``left_hand``, ``right_hand``, ``left_camera``, ``right_camera``)."""
-    out = {name: Chain(name, _links(name)) for name in _data()["dh"]}
+    out = {name: Chain(name, dh_links(name)) for name in _data()["dh"]}
     mount = np.eye(4)
-    mount[2, 3] = float(_data()["torso_height"])
+    mount[2, 3] = torso_height()
     for name, (torso, limb, *prefix) in _data()["whole_body"].items():
-        links = _links(torso) + _links(limb, prefix[0] if prefix else "")
+        links = dh_links(torso) + dh_links(limb, prefix[0] if prefix else "")
         out[name] = Chain(name, links, base=mount)
     return out
 
 
-def _inertias(table: str) -> list[LinkInertia]:
+def link_inertias(table: str) -> list[LinkInertia]:
+    """The assumed inertias of one table's links."""
     return [LinkInertia(float(m), c, i) for m, c, i in _data()["inertia"][table]]
 
 
@@ -73,7 +80,7 @@ def dynamics(name: str) -> Dynamics:
     c = chain(name)
     spec = _data()["whole_body"].get(name)
     tables = [name] if spec is None else spec[:2]
-    return Dynamics(c, [k for t in tables for k in _inertias(t)])
+    return Dynamics(c, [k for t in tables for k in link_inertias(t)])
 
 
 def motors(name: str) -> list:
