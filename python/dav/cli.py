@@ -179,6 +179,35 @@ def body_urdf() -> None:
     typer.echo(to_urdf(), nl=False)
 
 
+@body_app.command("show")
+def body_show(
+    pose: Annotated[str, typer.Option(help="A named pose: upright, zero, reach.")] = "upright",
+    q: Annotated[
+        list[str] | None, typer.Option(help="A joint value on top of the pose: NAME=RADIANS.")
+    ] = None,
+    out: Annotated[Path, typer.Option(help="PNG file to write.")] = Path("body.png"),
+) -> None:
+    """Draws the body's kinematic skeleton in 3-D at a pose."""
+    from dav.body import draw
+
+    try:
+        values = dict(draw.pose(pose))
+    except ValueError as e:
+        raise typer.BadParameter(str(e), param_hint="--pose") from None
+    for item in q or []:
+        name, _, value = item.partition("=")
+        try:
+            values[name] = float(value)
+        except ValueError:
+            raise typer.BadParameter(
+                f"expected NAME=RADIANS, got {item!r}", param_hint="--q"
+            ) from None
+    try:
+        typer.echo(draw.draw_body(values, out, title=f"Dav at pose {pose}"))
+    except ValueError as e:
+        raise typer.BadParameter(str(e), param_hint="--q") from None
+
+
 @app.command()
 def train(
     world: Annotated[str, typer.Option(help="A built-in world or a world file.")],

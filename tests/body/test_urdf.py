@@ -69,3 +69,20 @@ def test_pinocchios_dynamics_of_the_urdf_are_ours_for_an_arm(urdf_text):
         np.testing.assert_allclose(M[np.ix_(arm, arm)], d.inertia(values)[2:, 2:], atol=1e-10)
         g = pin.computeGeneralizedGravity(model, data, q)
         np.testing.assert_allclose(g[arm], d.gravity_torques(values)[2:], atol=1e-10)
+
+
+def test_body_show_draws_a_pose_and_names_bad_input(tmp_path):
+    runner = CliRunner()
+    out = tmp_path / "body.png"
+    result = runner.invoke(
+        app, ["body", "show", "--pose", "reach", "--q", "neck_yaw=0.3", "--out", str(out)]
+    )
+    assert result.exit_code == 0, result.output
+    assert out.stat().st_size > 20_000
+    for args, named in (
+        (["--pose", "dance"], "unknown pose 'dance'"),
+        (["--q", "elbow=1"], "no joint 'elbow'"),
+        (["--q", "neck_yaw"], "expected NAME=RADIANS"),
+    ):
+        result = runner.invoke(app, ["body", "show", *args, "--out", str(out)])
+        assert result.exit_code == 2 and named in result.output, result.output
