@@ -132,13 +132,12 @@ def world_import_barn(
     """Converts the BARN worlds of a the-barn-challenge checkout (Gazebo world_N.world and
     path_files/path_N.npy) into world files, by the rules of the package's BARN notice; use
     them with `dav experiment barn --worlds OUT_DIR`."""
-    from dav.world import WorldError
     from dav.world.barn import import_barn
 
     try:
         written = import_barn(checkout, out_dir)
-    except (WorldError, ValueError) as e:
-        raise typer.BadParameter(str(e), param_hint="CHECKOUT") from None
+    except (ValueError, OSError) as e:  # a WorldError, or a path file numpy cannot read
+        raise typer.BadParameter(_reason(e), param_hint="CHECKOUT") from None
     typer.echo(f"{out_dir}: {len(written)} BARN worlds written")
 
 

@@ -25,6 +25,7 @@ from dav.nav.dwa import DynamicWindow
 from dav.nav.navigator import Brain
 from dav.nav.oracle import Oracle
 from dav.world import load_world
+from dav.world.barn import name_of
 from dav.world.robot import RobotSpec
 from dav.world.sim import Simulator
 
@@ -40,7 +41,7 @@ PUBLISHED_DWA = {
 
 def barn_world(index: int, folder: Path | None):
     """World ``index``: the package's, or ``folder``'s ``barn-NNN.yaml``."""
-    name = f"barn-{index:03d}"
+    name = name_of(index)
     return load_world(name if folder is None else folder / f"{name}.yaml")
 
 
@@ -86,8 +87,8 @@ TEST_WORLDS = list(range(0, 300, 6))  # the benchmark's 50-world test subset
 def check_folder(folder: Path) -> None:
     """Raises ValueError naming the first test world that ``folder`` lacks."""
     for index in TEST_WORLDS:
-        if not (folder / f"barn-{index:03d}.yaml").is_file():
-            raise ValueError(f"{folder} has no barn-{index:03d}.yaml (the test subset needs it)")
+        if not (folder / f"{name_of(index)}.yaml").is_file():
+            raise ValueError(f"{folder} has no {name_of(index)}.yaml (the test subset needs it)")
 
 
 def run(ctx: Context) -> Report:

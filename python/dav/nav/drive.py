@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dav.geometry import bearing_from, relative
-from dav.nav.controller import Controller
+from dav.nav.controller import Controller, Teacher
 from dav.nav.localize import PoseFilter
 from dav.nav.navigator import Brain
 from dav.nav.planner import GridPlanner, HeadingSmoother
@@ -101,7 +101,7 @@ class Episode:
         sense: bool = True,
         route: Route | None = None,
         heading_in_context: bool = True,
-        teacher: Controller | None = None,
+        teacher: Teacher | None = None,
         scope: float = 15.0,
         localizer: PoseFilter | None = None,
         goal_radius: float = 0.5,

@@ -37,10 +37,15 @@ class Oracle:
     # heading, to which a turn chosen by the heading would be noise).
     turn_to_heading: bool = True
 
+    @property
+    def v_max(self) -> float:
+        return self.robot.limits.v_max
+
+    @property
+    def omega_max(self) -> float:
+        return self.robot.limits.omega_max
+
     def __post_init__(self) -> None:
-        lim, foot = self.robot.limits, self.robot.footprint
-        self.v_max, self.omega_max = lim.v_max, lim.omega_max
-        self.half_length, self.half_width = foot.half_length, foot.half_width
         v = np.linspace(0.0, self.v_max, 5)
         w = np.linspace(-self.omega_max, self.omega_max, 13)
         self._v, self._w = (a.ravel() for a in np.meshgrid(v, w))
@@ -49,7 +54,8 @@ class Oracle:
         """Free time and clearance (capped at CLEARANCE_CAP, all the oracle looks at) of arcs.
         Points that no footprint along any arc can come within the cap of are left out."""
         fastest = max(float(np.max(np.abs(v))), abs(float(velocity[0])))
-        reach = fastest * self.horizon + math.hypot(self.half_length, self.half_width)
+        foot = self.robot.footprint
+        reach = fastest * self.horizon + math.hypot(foot.half_length, foot.half_width)
         pts = pts[np.hypot(pts[:, 0], pts[:, 1]) <= reach + CLEARANCE_CAP]
         free, clear = robot_arc_clearance(pts, v, w, self.robot, self.horizon, start=velocity)
         return free, np.minimum(clear, CLEARANCE_CAP)
@@ -66,7 +72,7 @@ class Oracle:
         velocity (v, omega)."""
         pts = scan_points(ranges[::2], bearings[::2], max_range)
         free, clear = self._clearance(pts, self._v, self._w, velocity)
-        nearest = float(ranges.min()) - self.half_width
+        nearest = float(ranges.min()) - self.robot.footprint.half_width
         room = self.v_max * float(np.clip(nearest / self.slow_clearance, 0.25, 1.0))
         # A careful driver also slows down to turn towards a heading far off its nose.
         turning = self.v_max * float(np.clip(1.0 - abs(heading) / (math.pi / 2), 0.2, 1.0))

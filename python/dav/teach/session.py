@@ -88,11 +88,8 @@ class Session:
         self.teacher_on = teacher
         self.paused = False
         stamp = time.strftime("%Y%m%d-%H%M%S")
-        self.recording = self.folder / f"session-{stamp}.mcap"
-        for k in range(1, 1000):  # never overwrite another session's recording
-            if not self.recording.exists():
-                break
-            self.recording = self.folder / f"session-{stamp}-{k}.mcap"
+        # never over another session's recording
+        self.recording = _free_name(self.folder / f"session-{stamp}.mcap")
         self.recorder = Recorder(
             self.recording, {"world": self.world.name, "loop": str(int(loop is not None))}
         )

@@ -32,6 +32,8 @@ import shapely
 import yaml
 from shapely.validation import explain_validity
 
+from dav.world.robot import RobotSpec
+
 METADATA_KEYS = frozenset({"meta", "barn"})
 REQUIRED = ("name", "size")
 OPTIONAL = ("walls", "obstacles", "people", "landmarks", "start", "goals")
@@ -240,11 +242,9 @@ def world_from_dict(doc: Any, place: _Place) -> World:
     return world
 
 
-def robot_of(world: World):
+def robot_of(world: World) -> RobotSpec:
     """The robot a world is made for: ``meta.robot`` (a preset's name), the Jackal for a BARN
     world, else Dav."""
-    from dav.world.robot import RobotSpec
-
     default = "jackal" if "barn" in world.benchmarks else "dav"
     return RobotSpec.preset(str(world.meta.get("robot", default)))
 
