@@ -60,3 +60,33 @@ def test_the_base_follows_the_circle_and_holds_its_orientation():
     driven = np.hypot(*np.diff(p[:, :2], axis=0).T).sum()
     assert abs(swept[-1] - swept[0]) == pytest.approx(driven / 5.0, rel=0.01)
     assert driven > 10.0
+
+
+def test_stiffer_tyres_tend_to_the_plant_that_rolls_without_slip():
+    path = CirclePath((5.0, 0.8), 5.0, 1.0)
+    start = (0.0, 0.8, math.pi / 2)
+    rigid = simulate(NOMINAL, FeedbackLinearising(NOMINAL), path, start, 5.0)["pose"]
+    gaps = []
+    for tyre in (5e3, 5e4):
+        log = simulate(
+            NOMINAL, FeedbackLinearising(NOMINAL), path, start, 5.0, tyre=tyre, substeps=200
+        )
+        gaps.append(np.abs(log["pose"] - rigid).max())
+    assert gaps[1] < 0.01 and gaps[1] < gaps[0] / 4  # about 1 / c
+
+
+def test_eq_2_58_pulls_slipping_joint_rates_back_onto_the_distribution():
+    from dav.experiments.base_circle import converged_after, off_distribution
+
+    path = CirclePath((5.0, 0.8), 5.0, 1.0)
+    options = {"phi0": (0.9, -1.2, 2.0, -0.4), "tyre": 5000.0, "substeps": 100}
+    share = {}
+    for k in (0.0, 4.0):
+        inner = FeedbackLinearising(NOMINAL, k_perp=k)
+        log = simulate(NOMINAL, inner, path, (0.0, 0.8, math.pi / 2), 2.0, **options)
+        share[k] = off_distribution(log, GEOMETRY)
+        assert converged_after(log, GEOMETRY) < 1.0
+    assert share[0.0][5] > 0.02  # unsynchronised: a visible share off the distribution at first
+    assert share[4.0].sum() < 0.9 * share[0.0].sum()
+    with pytest.raises(ValueError, match="tyre's damping must be a positive"):
+        simulate(NOMINAL, FeedbackLinearising(NOMINAL), path, (0, 0, 0), 0.1, tyre=-1.0)

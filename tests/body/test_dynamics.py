@@ -8,7 +8,7 @@ from dav.body import Chain, Link, chain, dynamics
 from dav.body.dynamics import Dynamics, LinkInertia
 
 RNG = np.random.default_rng(11)
-CHAINS = ["arm", "neck", "torso_left", "left_hand", "right_camera"]
+CHAINS = ["arm", "neck", "torso_left", "left_hand", "right_camera", "upper_body"]
 
 
 @pytest.mark.parametrize("name", CHAINS)
@@ -19,20 +19,10 @@ def test_the_inertia_matrix_is_symmetric_positive_definite_and_d_dot_minus_2c_sk
         D = d.inertia(q)
         np.testing.assert_allclose(D, D.T, atol=1e-12)
         assert np.linalg.eigvalsh(D).min() > 0
-        D_dot = np.einsum("ikj,i->kj", d.inertia_derivatives(q), qd)
+        h = 1e-6  # D' along the motion, by central differences
+        D_dot = (d.inertia(q + h * qd) - d.inertia(q - h * qd)) / (2 * h)
         N = D_dot - 2 * d.coriolis(q, qd)
-        np.testing.assert_allclose(N + N.T, 0, atol=1e-10)
-
-
-def test_the_complex_step_derivative_matches_central_differences():
-    d = dynamics("arm")
-    q = RNG.uniform(-1, 1, 7)
-    h = 1e-6
-    for i in range(7):
-        e = np.zeros(7)
-        e[i] = h
-        fd = (d.inertia(q + e) - d.inertia(q - e)) / (2 * h)
-        np.testing.assert_allclose(d.inertia_derivatives(q)[i], fd, atol=1e-8)
+        np.testing.assert_allclose(N + N.T, 0, atol=1e-7)
 
 
 def test_gravity_is_the_gradient_of_the_potential():
@@ -79,10 +69,10 @@ def test_bad_inertias_are_refused():
         Dynamics(chain("arm"), [LinkInertia(1.0, [0, 0, 0], [1, 1, 1])] * 2)
 
 
-@pytest.mark.parametrize("name", CHAINS)
+@pytest.mark.parametrize("name", CHAINS[:-1])
 def test_pinocchio_agrees(name, pinocchio_of):
     d = dynamics(name)
-    pin, model, _ = pinocchio_of(d.chain, d.links)
+    pin, model, _ = pinocchio_of(d.tree, d.links)
     model.gravity.linear = d.gravity
     data = model.createData()
     for _ in range(3):
@@ -118,14 +108,38 @@ def test_the_robotics_toolboxs_puma_560_torques_come_out_of_the_general_code():
 
 @pytest.mark.parametrize("name", CHAINS)
 def test_newton_euler_gives_the_lagrange_euler_torques(name):
-    from dav.body.newton_euler import inverse_dynamics
-
     d = dynamics(name)
     for _ in range(3):
         q, qd, qdd = (RNG.uniform(-1.5, 1.5, d.n) for _ in range(3))
+        D, C, g = d.terms(q, qd)
+        np.testing.assert_allclose(d.inverse(q, qd, qdd), D @ qdd + C @ qd + g, atol=1e-10)
+
+
+def test_the_upper_body_tree_carries_the_whole_body_chains():
+    from dav.body.model import upper_body
+
+    tree = upper_body()
+    q = dict(zip(tree.joints, RNG.uniform(-1.5, 1.5, tree.n), strict=True))
+    frames = tree.link_frames(q)
+    for end, last in (
+        ("left_hand", "left_arm_7"),
+        ("right_hand", "right_arm_7"),
+        ("left_camera", "eye_tilt"),
+    ):
+        c = chain(end)
         np.testing.assert_allclose(
-            inverse_dynamics(d, q, qd, qdd), d.inverse(q, qd, qdd), atol=1e-10
+            frames[tree.link(last)], c.fkine({j: q[j] for j in c.joints}), atol=1e-12
         )
+    # the arms' and the neck's inertia blocks are those of their chains (their torso blocks
+    # are not: the whole body's torso carries all three branches)
+    D = dynamics("upper_body").inertia(q)
+    arm = [tree.link(f"left_arm_{i}") for i in range(1, 8)]
+    c = chain("left_hand")
+    np.testing.assert_allclose(
+        D[np.ix_(arm, arm)],
+        dynamics("left_hand").inertia({j: q[j] for j in c.joints})[2:, 2:],
+        atol=1e-12,
+    )
 
 
 def test_pd_sags_by_g_over_kp_and_gravity_compensation_holds_the_pose():

@@ -58,10 +58,10 @@ def test_pinocchio_places_every_end_frame_where_our_chains_do(urdf_text, end):
 def test_pinocchios_dynamics_of_the_urdf_are_ours_for_an_arm(urdf_text):
     pin, model, data = pinocchio_model(urdf_text)
     d = dynamics("left_hand")
-    arm = [model.joints[model.getJointId(n)].idx_v for n in d.chain.joints[2:]]
+    arm = [model.joints[model.getJointId(n)].idx_v for n in d.tree.joints[2:]]
     for _ in range(3):
         values = RNG.uniform(-1.5, 1.5, d.n)
-        q = configuration(model, d.chain, values)
+        q = configuration(model, d.tree, values)
         # the arm's joints carry only the arm's links: their block of M and their gravity
         # torques are the serial chain's whatever the rest of the tree weighs
         M = pin.crba(model, data, q)
@@ -69,6 +69,29 @@ def test_pinocchios_dynamics_of_the_urdf_are_ours_for_an_arm(urdf_text):
         np.testing.assert_allclose(M[np.ix_(arm, arm)], d.inertia(values)[2:, 2:], atol=1e-10)
         g = pin.computeGeneralizedGravity(model, data, q)
         np.testing.assert_allclose(g[arm], d.gravity_torques(values)[2:], atol=1e-10)
+
+
+def test_pinocchios_dynamics_of_the_urdf_are_our_upper_body_trees(urdf_text):
+    pin, model, data = pinocchio_model(urdf_text)
+    d = dynamics("upper_body")
+    idx = [model.joints[model.getJointId(n)].idx_v for n in d.tree.joints]
+    assert sorted(idx) == list(range(model.nv))  # the same 20 joints
+    for _ in range(3):
+        values, qd, qdd = (RNG.uniform(-1.5, 1.5, d.n) for _ in range(3))
+        q, v, a = (configuration(model, d.tree, x) for x in (values, qd, qdd))
+        M = pin.crba(model, data, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        D, C, g = d.terms(values, qd)
+        np.testing.assert_allclose(D, M[np.ix_(idx, idx)], atol=1e-10)
+        np.testing.assert_allclose(
+            g, pin.computeGeneralizedGravity(model, data, q)[idx], atol=1e-10
+        )
+        np.testing.assert_allclose(
+            d.inverse(values, qd, qdd), pin.rnea(model, data, q, v, a)[idx], atol=1e-9
+        )
+        np.testing.assert_allclose(
+            C @ qd, pin.computeCoriolisMatrix(model, data, q, v)[np.ix_(idx, idx)] @ qd, atol=1e-9
+        )
 
 
 def test_body_show_draws_a_pose_and_names_bad_input(tmp_path):

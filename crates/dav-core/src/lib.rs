@@ -1,12 +1,14 @@
 //! dav-core: the numerical kernels of Dav, free of any Python.
 //!
 //! * [`amnesic`]: the amnesic averages of thesis eqs. 3.11-3.13.
+//! * [`body`]: kinematics and dynamics of the body and the base (thesis chapter 2).
 //! * [`ccipca`]: candid covariance-free incremental PCA (thesis 3.5.2).
 //! * [`geometry`]: segment index, laser ray casting, footprint collision (the world).
 //! * [`planner`]: grid planning with local re-planning (thesis 5.3.3-5.3.4).
 //! * [`ihdr`]: incremental hierarchical discriminant regression (thesis 3.5.3, appendix A).
 
 pub mod amnesic;
+pub mod body;
 pub mod ccipca;
 pub mod geometry;
 pub mod ihdr;

@@ -3,6 +3,8 @@
 //! Arrays cross the boundary whole (one call per batch); every core error becomes a
 //! `ValueError`. The public, validated API lives in the Python package `dav.learn`.
 
+mod body;
+
 use dav_core::amnesic::{Amnesic, AmnesicScatter};
 use dav_core::ccipca::Ccipca;
 use dav_core::geometry::SegmentIndex;
@@ -644,5 +646,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("IHDR_FORMAT_VERSION", dav_core::ihdr::FORMAT_VERSION)?;
     m.add_class::<SegmentIndexCore>()?;
     m.add_class::<GridPlannerCore>()?;
+    body::register(m)?;
     Ok(())
 }

@@ -26,13 +26,20 @@ Odometry inverts it by least squares, v = (B^T B)^-1 B^T q_dot (eq. 5.16).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
-from dav.geometry import wrap
+from dav._core import base_body_velocity, base_jacobian, base_jacobian_rate, base_steer
+
+
+def angles(phi) -> tuple[float, float, float, float]:
+    """The four steering angles, checked."""
+    phi = np.asarray(phi, dtype=np.float64)
+    if phi.shape != (4,) or not np.isfinite(phi).all():
+        raise ValueError(f"phi must hold the 4 steering angles, got {phi.tolist()}")
+    return tuple(phi.tolist())
 
 
 @dataclass(frozen=True)
@@ -55,17 +62,13 @@ class CasterBase:
         a = self.a
         return np.array([[a, a], [-a, a], [-a, -a], [a, -a]])
 
+    @property
+    def dims(self) -> tuple[float, float, float]:
+        return (self.r, self.a, self.b)
+
     def jacobian(self, phi: np.ndarray) -> np.ndarray:
         """B(phi), 8 x 3, rows (phi_dot_1, rho_dot_1, ..., phi_dot_4, rho_dot_4) (eq. 2.7)."""
-        phi = np.asarray(phi, dtype=np.float64)
-        if phi.shape != (4,):
-            raise ValueError(f"phi must hold the 4 steering angles, got shape {phi.shape}")
-        s, c = np.sin(phi), np.cos(phi)
-        px, py = self.pivots.T
-        B = np.empty((8, 3))
-        B[0::2] = np.column_stack([-s / self.b, c / self.b, (px * c + py * s) / self.b - 1.0])
-        B[1::2] = np.column_stack([c / self.r, s / self.r, (px * s - py * c) / self.r])
-        return B
+        return base_jacobian(self.dims, angles(phi))
 
     def joint_rates(self, phi: np.ndarray, v: np.ndarray) -> np.ndarray:
         """q_dot = B(phi) v."""
@@ -78,51 +81,16 @@ class CasterBase:
         shorter than a 10 Hz control step, so the integration takes midpoint steps of at most
         half of it.
         """
-        vx, vy, w = (float(c) for c in v)
-        out = np.empty(4)
-        for i, ((px, py), ph) in enumerate(
-            zip(self.pivots.tolist(), np.asarray(phi).tolist(), strict=True)
-        ):
-            vpx, vpy = vx - w * py, vy + w * px
-            n = max(1, math.ceil(dt * (math.hypot(vpx, vpy) + abs(w) * self.b) / (0.5 * self.b)))
-            h = dt / n
-            for _ in range(n):
-                mid = ph + 0.5 * h * ((-math.sin(ph) * vpx + math.cos(ph) * vpy) / self.b - w)
-                ph += h * ((-math.sin(mid) * vpx + math.cos(mid) * vpy) / self.b - w)
-            out[i] = wrap(ph)
-        return out
+        return np.array(base_steer(self.dims, angles(phi), tuple(v), dt))
 
     def body_velocity(self, phi: np.ndarray, q_dot: np.ndarray) -> np.ndarray:
         """Least-squares body velocity from joint rates, v = (B^T B)^-1 B^T q_dot (eq. 5.16)."""
-        v, *_ = np.linalg.lstsq(self.jacobian(phi), np.asarray(q_dot, dtype=np.float64), rcond=None)
-        return v
-
-    def jacobian_derivatives(self, phi: np.ndarray) -> np.ndarray:
-        """dB/dphi_k for each caster k, (4, 8, 3): B depends on the steering angles only, each
-        caster's two rows on its own angle (eqs. 2.52-2.54 for our B)."""
-        phi = np.asarray(phi, dtype=np.float64)
-        s, c = np.sin(phi), np.cos(phi)
-        px, py = self.pivots.T
-        out = np.zeros((4, 8, 3))
-        for k in range(4):
-            out[k, 2 * k] = [
-                -c[k] / self.b,
-                -s[k] / self.b,
-                (-px[k] * s[k] + py[k] * c[k]) / self.b,
-            ]
-            out[k, 2 * k + 1] = [
-                -s[k] / self.r,
-                c[k] / self.r,
-                (px[k] * c[k] + py[k] * s[k]) / self.r,
-            ]
-        return out
+        return np.array(base_body_velocity(self.dims, angles(phi), tuple(q_dot)))
 
     def jacobian_rate(self, phi: np.ndarray, v: np.ndarray) -> np.ndarray:
         """B' v along the motion, sum_k (dB/dphi_k v) phi_k' with phi' the steering rows of
-        B v (eq. 2.51), 8 values."""
-        v = np.asarray(v, dtype=np.float64)
-        steering = (self.jacobian(phi) @ v)[0::2]
-        return np.einsum("kij,j,k->i", self.jacobian_derivatives(phi), v, steering)
+        B v (eq. 2.51; each caster's rows depend on its own angle only), 8 values."""
+        return np.array(base_jacobian_rate(self.dims, angles(phi), tuple(v)))
 
     def pfaffian(self, phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(A, S) of eqs. 2.40-2.42 for q_v = (q, x): the constraints A q_v' = 0 with

@@ -11,11 +11,12 @@ circle, z = (|p - c|^2, |v|^2, omega), made linear by solving eq. 2.64 for the a
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from dav._core import base_follow, base_torques, circle_acceleration
+from dav.body.base import angles
 from dav.body.base_dynamics import BaseDynamics
 
 
@@ -27,14 +28,19 @@ class FeedbackLinearising:
     k_perp: float = 0.0
 
     def torques(self, phi, v, u, q_dot=None) -> np.ndarray:
-        B = self.model.geometry.jacobian(phi)
-        F = self.model.mass(phi) @ u + self.model.bias(phi, v)
-        H = B @ np.linalg.inv(B.T @ B)
-        tau = H @ F
-        if self.k_perp > 0 and q_dot is not None:
-            perp = q_dot - B @ np.linalg.lstsq(B, q_dot, rcond=None)[0]
-            tau = tau - self.k_perp * perp
-        return tau
+        m = self.model
+        q_dot = None if q_dot is None else tuple(np.asarray(q_dot, dtype=np.float64).tolist())
+        return np.array(
+            base_torques(
+                m.geometry.dims,
+                m.inertia.values,
+                self.k_perp,
+                angles(phi),
+                tuple(v),
+                tuple(u),
+                q_dot,
+            )
+        )
 
 
 @dataclass
@@ -53,33 +59,21 @@ class CirclePath:
     w_turn: float = 4.0
     start_speed: float = 0.05
 
+    @property
+    def values(self) -> tuple[float, ...]:
+        return (
+            *self.centre,
+            self.radius,
+            self.speed,
+            self.w_radius,
+            self.w_speed,
+            self.w_turn,
+            self.start_speed,
+        )
+
     def acceleration(self, pose, v_world, omega) -> np.ndarray:
         """(a_x, a_y, omega') in the world frame for the dead-reckoned pose and velocity."""
-        d = np.asarray(pose[:2]) - self.centre
-        z1 = float(d @ d)
-        z1_dot = 2.0 * float(d @ v_world)
-        speed2 = float(v_world @ v_world)
-        a1 = -(self.w_radius**2) * (z1 - self.radius**2) - 2 * self.w_radius * z1_dot
-        a2 = -self.w_speed * (speed2 - self.speed**2)
-        a3 = -self.w_turn * omega
-        tangent = np.array([-d[1], d[0]]) / max(math.hypot(*d), 1e-9)
-        if speed2 < self.start_speed**2:
-            if float(tangent @ v_world) < 0 or speed2 == 0:
-                tangent = tangent if _heading_along(pose, tangent) else -tangent
-            return np.array([*(self.w_speed * self.speed * tangent), a3])
-        # eq. 2.64: 2 d . a + 2 |v|^2 = a1, 2 v . a = a2
-        J = 2.0 * np.array([d, v_world])
-        a_xy = np.linalg.solve(J, np.array([a1 - 2 * speed2, a2]))
-        return np.array([*a_xy, a3])
-
-
-def _heading_along(pose, direction) -> bool:
-    return math.cos(pose[2]) * direction[0] + math.sin(pose[2]) * direction[1] >= 0
-
-
-def rotation(psi: float) -> np.ndarray:
-    c, s = math.cos(psi), math.sin(psi)
-    return np.array([[c, -s], [s, c]])
+        return np.array(circle_acceleration(self.values, tuple(pose), tuple(v_world), omega))
 
 
 def simulate(
@@ -94,39 +88,33 @@ def simulate(
     phi0=None,
     encoder_noise: float = 0.0,
     seed: int = 0,
+    tyre: float | None = None,
 ) -> dict[str, np.ndarray]:
     """The closed loop of Fig. 2.15 from rest: every ``period`` the controller reads the
     encoders (q, q'), estimates v = B^+ q' (eq. 5.16, with Gaussian noise of ``encoder_noise``
     rad/s on q'), dead-reckons the pose and sets the torques, held while the plant is
-    integrated in ``substeps`` steps. Returns the true and dead-reckoned poses, the body
-    velocities and the steering angles over time."""
-    rng = np.random.default_rng(seed)
-    geometry = plant.geometry
-    pose = np.array(pose0, dtype=np.float64)
-    estimate = pose.copy()
-    v = np.zeros(3)
-    phi = np.zeros(4) if phi0 is None else np.array(phi0, dtype=np.float64)
+    integrated in ``substeps`` steps. The plant rolls without slip, or with ``tyre`` (N s/m)
+    on a viscous tyre at each contact (``dav_core::body::base``: the joint rates can then
+    leave the distribution of eq. 2.7). Returns the true and dead-reckoned poses, the body
+    velocities and the steering angles over time (Rust core)."""
     steps = int(round(seconds / period))
-    h = period / substeps
-    log = {k: np.empty((steps + 1, n)) for k, n in (("pose", 3), ("estimate", 3), ("v", 3))}
-    log["phi"] = np.empty((steps + 1, 4))
+    noise = encoder_noise * np.random.default_rng(seed).normal(
+        size=(steps if encoder_noise else 0, 8)
+    )
+    log = base_follow(
+        plant.geometry.dims,
+        plant.inertia.values,
+        tyre,
+        inner.model.geometry.dims,
+        inner.model.inertia.values,
+        inner.k_perp,
+        path.values,
+        tuple(float(c) for c in pose0),
+        angles(np.zeros(4) if phi0 is None else phi0),
+        steps,
+        period,
+        substeps,
+        noise,
+    )
     log["time"] = np.arange(steps + 1) * period
-    for k in range(steps + 1):
-        log["pose"][k], log["estimate"][k], log["v"][k], log["phi"][k] = pose, estimate, v, phi
-        if k == steps:
-            break
-        q_dot = geometry.jacobian(phi) @ v + encoder_noise * rng.normal(size=8)
-        v_hat = geometry.body_velocity(phi, q_dot)
-        v_world = rotation(estimate[2]) @ v_hat[:2]
-        a = path.acceleration(estimate, v_world, v_hat[2])
-        # the world acceleration as the body's: a_w = R (v_b' + omega x v_b)
-        u_xy = rotation(estimate[2]).T @ a[:2] - v_hat[2] * np.array([-v_hat[1], v_hat[0]])
-        tau = inner.torques(phi, v_hat, np.array([*u_xy, a[2]]), q_dot)
-        for _ in range(substeps):
-            v = v + h * plant.acceleration(phi, v, tau)
-            phi = geometry.steer(phi, v, h)
-            pose[:2] += h * rotation(pose[2]) @ v[:2]
-            pose[2] += h * v[2]
-        estimate[:2] += period * rotation(estimate[2]) @ v_hat[:2]
-        estimate[2] += period * v_hat[2]
     return log

@@ -17,7 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dav.body.base import CasterBase
+from dav._core import base_mass_bias
+from dav.body.base import CasterBase, angles
 
 
 @dataclass(frozen=True)
@@ -40,12 +41,8 @@ class BaseInertia:
         return BaseInertia(*(factor * v for v in (self.m, self.inertia, self.i_s, self.i_w)))
 
     @property
-    def J0(self) -> np.ndarray:
-        return np.diag([self.i_s, self.i_w] * 4)
-
-    @property
-    def M0(self) -> np.ndarray:
-        return np.diag([self.m, self.m, self.inertia])
+    def values(self) -> tuple[float, float, float, float]:
+        return (self.m, self.inertia, self.i_s, self.i_w)
 
 
 @dataclass(frozen=True)
@@ -55,17 +52,17 @@ class BaseDynamics:
 
     def mass(self, phi) -> np.ndarray:
         """B^T J0 B + M0 (3 x 3)."""
-        B = self.geometry.jacobian(phi)
-        return B.T @ self.inertia.J0 @ B + self.inertia.M0
+        return np.array(self._mass_bias(phi, (0.0, 0.0, 0.0))[0])
 
     def bias(self, phi, v) -> np.ndarray:
         """B^T J0 B' v + c(v): what the torques must supply besides the acceleration."""
-        B = self.geometry.jacobian(phi)
-        vx, vy, w = v
-        rotating = self.inertia.m * w * np.array([-vy, vx, 0.0])
-        return B.T @ self.inertia.J0 @ self.geometry.jacobian_rate(phi, v) + rotating
+        return np.array(self._mass_bias(phi, v)[1])
 
     def acceleration(self, phi, v, tau) -> np.ndarray:
         """v' from eq. 2.50 for the joint torques ``tau`` (8)."""
+        M, bias = self._mass_bias(phi, v)
         B = self.geometry.jacobian(phi)
-        return np.linalg.solve(self.mass(phi), B.T @ np.asarray(tau) - self.bias(phi, v))
+        return np.linalg.solve(M, B.T @ np.asarray(tau) - bias)
+
+    def _mass_bias(self, phi, v):
+        return base_mass_bias(self.geometry.dims, self.inertia.values, angles(phi), tuple(v))

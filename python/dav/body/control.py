@@ -17,7 +17,6 @@ import numpy as np
 
 from dav.body.dynamics import Dynamics
 from dav.body.motor import DCMotor
-from dav.body.newton_euler import inverse_dynamics
 
 
 @dataclass
@@ -35,7 +34,7 @@ class Actuated:
 
     def acceleration(self, q, qd, u) -> np.ndarray:
         """q'' from eq. 2.30; C q' + g by Newton-Euler with q'' = 0."""
-        bias = inverse_dynamics(self.model, q, qd, np.zeros(self.model.n))
+        bias = self.model.inverse(q, qd, np.zeros(self.model.n))
         D = self.model.inertia(q) + np.diag(self.J)
         return np.linalg.solve(D, u - bias - self.B * qd)
 

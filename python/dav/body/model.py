@@ -19,7 +19,7 @@ from importlib import resources
 import numpy as np
 import yaml
 
-from dav.body.chain import Chain, Link
+from dav.body.chain import Chain, Link, Tree, fixed_part
 from dav.body.dynamics import Dynamics, LinkInertia
 
 
@@ -54,14 +54,45 @@ def torso_height() -> float:
     return float(_data()["torso_height"])
 
 
+def _mount() -> np.ndarray:
+    """The torso's frame 0 on the base: straight up, ``torso_height`` above the floor."""
+    mount = np.eye(4)
+    mount[2, 3] = torso_height()
+    return mount
+
+
+# The branches of the upper body: (torso table whose second row mounts it, limb, prefix).
+_BRANCHES = (
+    ("torso_left", "arm", "left_"),
+    ("torso_right", "arm", "right_"),
+    ("torso_neck", "neck", ""),
+)
+
+
+@cache
+def upper_body() -> Tree:
+    """Torso, both arms, neck and eye tilt as one tree of 20 joints from the base frame (as
+    in the URDF): Table 2.2 (a-c) share the torso's joints and differ in the second row's
+    offsets, so each arm and the neck hang from the torso's link 2 (the neck table's) through
+    the fixed offset between the rows, inv(F_neck) F_branch (F: :func:`fixed_part`)."""
+    torso = dh_links("torso_neck")
+    links, parents, mounts = list(torso), [-1, 0], [_mount(), np.eye(4)]
+    top = np.linalg.inv(fixed_part(torso[1]))
+    for table, limb, prefix in _BRANCHES:
+        rows, first = dh_links(limb, prefix), len(links)
+        links += rows
+        parents += [1, *range(first, first + len(rows) - 1)]
+        mounts += [top @ fixed_part(dh_links(table)[1])] + [np.eye(4)] * (len(rows) - 1)
+    return Tree("upper_body", links, parents, mounts)
+
+
 @cache
 def chains() -> dict[str, Chain]:
     """The chains by name: the D-H tables alone (``arm``, ``neck``, ``neck_right``,
     ``torso_left``, ``torso_right``, ``torso_neck``) and the whole-body chains from the base
     frame (``left_hand``, ``right_hand``, ``left_camera``, ``right_camera``)."""
     out = {name: Chain(name, dh_links(name)) for name in _data()["dh"]}
-    mount = np.eye(4)
-    mount[2, 3] = torso_height()
+    mount = _mount()
     for name, (torso, limb, *prefix) in _data()["whole_body"].items():
         links = dh_links(torso) + dh_links(limb, prefix[0] if prefix else "")
         out[name] = Chain(name, links, base=mount)
@@ -75,8 +106,11 @@ def link_inertias(table: str) -> list[LinkInertia]:
 
 @cache
 def dynamics(name: str) -> Dynamics:
-    """The dynamic model of a chain (see :func:`chains`), with the assumed link inertias of
-    the data file."""
+    """The dynamic model of a chain (see :func:`chains`) or of the ``upper_body`` tree, with
+    the assumed link inertias of the data file."""
+    if name == "upper_body":
+        tables = ["torso_neck"] + [limb for _, limb, _ in _BRANCHES]
+        return Dynamics(upper_body(), [k for t in tables for k in link_inertias(t)])
     c = chain(name)
     spec = _data()["whole_body"].get(name)
     tables = [name] if spec is None else spec[:2]

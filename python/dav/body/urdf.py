@@ -17,17 +17,9 @@ from xml.etree import ElementTree as ET
 
 import numpy as np
 
-from dav.body.chain import Link
+from dav.body.chain import fixed_part
 from dav.body.dynamics import LinkInertia
 from dav.body.model import dh_links, joints, link_inertias, torso_height
-
-
-def _fixed_part(link: Link) -> np.ndarray:
-    """Tz(d) Tx(a) Rx(alpha)."""
-    ca, sa = math.cos(link.alpha), math.sin(link.alpha)
-    return np.array(
-        [[1.0, 0.0, 0.0, link.a], [0.0, ca, -sa, 0.0], [0.0, sa, ca, link.d], [0, 0, 0, 1.0]]
-    )
 
 
 def _rpy(R: np.ndarray) -> tuple[float, float, float]:
@@ -83,9 +75,9 @@ class _Builder:
             child = f"{link.joint}_link"
             # the link's body moves with the joint; its centre is given in frame i = joint
             # frame x fixed part, which the inertial's origin carries
-            self.link(child, inertia, _fixed_part(link))
+            self.link(child, inertia, fixed_part(link))
             self.joint(link.joint, "revolute", parent, child, origin)
-            parent, origin = child, _fixed_part(link)
+            parent, origin = child, fixed_part(link)
         if end is not None:
             self.link(end)
             self.joint(f"{end}_fixed", "fixed", parent, end, origin)
@@ -109,7 +101,7 @@ def to_urdf() -> str:
     }
     for mount, table in mounts.items():
         b.link(mount)
-        b.joint(f"{mount}_fixed", "fixed", top, mount, _fixed_part(dh_links(table)[1]))
+        b.joint(f"{mount}_fixed", "fixed", top, mount, fixed_part(dh_links(table)[1]))
     for side in ("left", "right"):
         b.chain(
             f"{side}_arm_mount",
@@ -123,7 +115,7 @@ def to_urdf() -> str:
     for side, table in (("left", "neck"), ("right", "neck_right")):
         b.link(f"{side}_camera")
         b.joint(
-            f"{side}_camera_fixed", "fixed", eyes, f"{side}_camera", _fixed_part(dh_links(table)[3])
+            f"{side}_camera_fixed", "fixed", eyes, f"{side}_camera", fixed_part(dh_links(table)[3])
         )
     ET.indent(b.robot)
     return '<?xml version="1.0"?>\n' + ET.tostring(b.robot, encoding="unicode") + "\n"
