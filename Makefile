@@ -74,6 +74,7 @@ bench: $(DEV)
 	$(PY) bench/ihdr_scaling.py
 	$(PY) bench/sim.py
 	$(PY) bench/planner.py
+	$(PY) bench/body.py
 	$(PY) bench/navigator.py
 	$(PY) bench/teach.py
 	$(PY) bench/attention_levers.py

@@ -264,5 +264,15 @@ def test_experiment_base_circle_quick(tmp_path):
     assert m["heavy_rms_radial_error"] <= 0.05 and m["heavy_max_radial_error"] <= 0.15
     assert m["heavy_rms_radial_error"] > 5 * m["nominal_rms_radial_error"]  # the mismatch shows
     assert m["noisy_dead_reckoning_drift"] > 0.005  # noise makes the estimate part from truth
-    assert m["unsynced_aligned_after"] <= 1.0
-    assert (tmp_path / "base_circle.png").stat().st_size > 10_000
+    assert m["unsynced_corrected_converged_after"] <= 1.0
+    assert (
+        m["unsynced_corrected_off_distribution_integral"] < m["unsynced_off_distribution_integral"]
+    )
+    assert m["unsynced_dead_reckoning_drift"] > 1e-3  # the tyres slip
+    for plot in ("base_circle.png", "unsynced.png"):
+        assert (tmp_path / plot).stat().st_size > 10_000
+
+
+def test_dynamics_is_navigates_flag_only(tmp_path):
+    result = runner.invoke(app, ["experiment", "corner", "--dynamics", "--out", str(tmp_path)])
+    assert result.exit_code == 2 and "only navigate takes --dynamics" in result.output

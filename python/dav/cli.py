@@ -71,6 +71,12 @@ def experiment(
         Path | None,
         typer.Option(help="barn: a folder of converted worlds (barn-NNN.yaml), not the package's."),
     ] = None,
+    dynamics: Annotated[
+        bool,
+        typer.Option(
+            "--dynamics", help="navigate: drive the base through its dynamic model and controller."
+        ),
+    ] = False,
 ) -> None:
     """Re-runs an experiment of the dissertation; writes OUT/results.json and PNG plots."""
     from dav.experiments import EXPERIMENTS
@@ -84,6 +90,10 @@ def experiment(
         raise typer.BadParameter(
             f"unknown experiment {name!r}; known: {', '.join(sorted(EXPERIMENTS))}",
             param_hint="NAME",
+        )
+    if dynamics and name != "navigate":
+        raise typer.BadParameter(
+            f"only navigate takes --dynamics, not {name}", param_hint="--dynamics"
         )
     if worlds is not None:
         from dav.experiments import barn
@@ -105,6 +115,7 @@ def experiment(
         workers=workers,
         ray=ray,
         worlds=worlds,
+        dynamics=dynamics,
     )
 
 
@@ -260,12 +271,12 @@ def _reason(error: Exception) -> str:
     return str(error)
 
 
-def _simulator(world, seed: int):
+def _simulator(world, seed: int, dynamics: bool = False):
     from dav.world import WorldError
     from dav.world.sim import Simulator
 
     try:
-        return Simulator(world, seed=seed)
+        return Simulator(world, seed=seed, dynamics=dynamics)
     except WorldError as e:
         raise typer.BadParameter(str(e), param_hint="--world") from None
 
@@ -290,6 +301,9 @@ def navigate(
     minutes: Annotated[float, typer.Option(help="Simulated minutes at most.")] = 3.0,
     as_json: Annotated[bool, typer.Option("--json", help="Print the figures as JSON.")] = False,
     seed: Annotated[int, typer.Option(help="Seed of the simulator.")] = 0,
+    dynamics: Annotated[
+        bool, typer.Option("--dynamics", help="Drive the base through its dynamic model.")
+    ] = False,
 ) -> None:
     """Drives a saved brain in a world; reports success, collisions, time, path length and
     minimum clearance."""
@@ -313,7 +327,7 @@ def navigate(
         raise typer.BadParameter(_reason(e), param_hint="--brain") from None
     target = _goal(w, goal)
     planner = None if target is None else presets.planner(w)
-    sim = _simulator(w, seed)
+    sim = _simulator(w, seed, dynamics)
     result = drive(sim, b, seconds=60 * minutes, goal=target, planner=planner)
     figures = result.summary()
     if as_json:

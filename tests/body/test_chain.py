@@ -59,9 +59,11 @@ def test_joints_are_named_and_bad_values_are_refused():
     np.testing.assert_array_equal(by_name, c.fkine(q))
     with pytest.raises(ValueError, match="no joint 'elbow'"):
         c.fkine({"elbow": 1.0})
-    with pytest.raises(ValueError, match="needs 9 finite joint values"):
+    with pytest.raises(ValueError, match="needs 9 values, got 7"):  # the core's check
         c.fkine(np.zeros(7))
-    with pytest.raises(ValueError, match="needs 9 finite"):
+    with pytest.raises(ValueError, match="not a finite number"):
+        c.fkine(np.full(9, np.nan))
+    with pytest.raises(ValueError, match="needs 9 finite"):  # a list: checked in Python
         c.fkine([np.nan] * 9)
     with pytest.raises(ValueError, match="unknown chain 'tail'"):
         chain("tail")

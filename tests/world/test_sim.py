@@ -19,11 +19,15 @@ goals: {G1: [9.0, 3.0]}
 """
 
 
-def sim(text=BOX, encoder_noise=0.0, **body):
+def sim(text=BOX, encoder_noise=0.0, dynamics=False, **body):
     body.setdefault("laser", Laser(noise_sd=0.0))
     robot = RobotSpec.dav().with_(**body)
     return Simulator(
-        parse_world(text, "box.yaml"), robot=robot, encoder_noise=encoder_noise, seed=0
+        parse_world(text, "box.yaml"),
+        robot=robot,
+        encoder_noise=encoder_noise,
+        seed=0,
+        dynamics=dynamics,
     )
 
 
@@ -156,3 +160,32 @@ def test_same_seed_same_run():
         ra, rb = a.step((0.3, 0.1)), b.step((0.3, 0.1))
     np.testing.assert_array_equal(ra.scan, rb.scan)
     np.testing.assert_array_equal(ra.odometry, rb.odometry)
+
+
+def test_the_dynamic_base_servos_to_the_command_and_its_tyres_slip():
+    s = sim(dynamics=True)
+    s.reset(pose=(2.0, 3.0, 0.0))
+    s.step((0.5, 0.0))
+    # the servo asks for 1 m/s^2 at most; on slipping tyres the plant is not quite the model
+    assert 0.08 < s.velocity[0] < 0.12
+    for _ in range(39):
+        r = s.step((0.5, 0.3))
+    # steady: the commanded body velocity, on a circle of radius v / omega
+    np.testing.assert_allclose(s.velocity, [0.5, 0.0, 0.3], atol=2e-3)
+    # dead reckoning by eq. 5.16 parts from the truth by the tyres' slip: cornering takes
+    # m v omega = 37.5 N, a slip of 2 mm/s at 5000 N s/m, an error of omega of 0.006 rad/s
+    gap = np.hypot(*(r.odometry[:2] - r.pose[:2]))
+    assert 1e-3 < gap < 0.1
+    stiff = sim(dynamics=True, tyre=1e5)
+    stiff.reset(pose=(2.0, 3.0, 0.0))
+    for _ in range(40):
+        rs = stiff.step((0.5, 0.0) if _ == 0 else (0.5, 0.3))
+    assert np.hypot(*(rs.odometry[:2] - rs.pose[:2])) < gap
+
+
+def test_the_dynamic_base_stops_at_a_wall_and_needs_inertias():
+    s = sim(dynamics=True)
+    assert any(s.step((1.0, 0.0)).collision for _ in range(200))
+    assert s.pose[0] <= 10.0 - 0.35 + 1e-9 and np.all(s.velocity == 0)
+    with pytest.raises(ValueError, match="no base inertias"):
+        Simulator(parse_world(BOX), robot=RobotSpec.jackal(), dynamics=True)

@@ -364,6 +364,46 @@ fn base_follow<'py>(
     Ok(out)
 }
 
+/// The base's (pose, v, phi, q_dot).
+type BaseState = ([f64; 3], [f64; 3], [f64; 4], [f64; 8]);
+
+/// Drive the base toward a body velocity for `periods` of `period` s (see Loop::track); the
+/// state is (pose, v, phi, q_dot) and comes back advanced.
+#[pyfunction]
+#[pyo3(signature = (geometry, inertia, tyre, k_perp, state, target, gain, max_accel, periods,
+                    period=0.01, substeps=20))]
+#[allow(clippy::too_many_arguments)]
+fn base_track(
+    geometry: [f64; 3],
+    inertia: [f64; 4],
+    tyre: Option<f64>,
+    k_perp: f64,
+    state: BaseState,
+    target: [f64; 3],
+    gain: f64,
+    max_accel: [f64; 3],
+    periods: usize,
+    period: f64,
+    substeps: usize,
+) -> PyResult<BaseState> {
+    let m = model(geometry, inertia);
+    let looped = Loop {
+        controller: m,
+        k_perp,
+        period,
+        substeps: substeps.max(1),
+    };
+    let (pose, v, phi, q_dot) = state;
+    let mut s = State {
+        pose,
+        v,
+        phi,
+        q_dot,
+    };
+    looped.track(&m, plant(tyre)?, &mut s, target, gain, max_accel, periods);
+    Ok((s.pose, s.v, s.phi, s.q_dot))
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<BodyTreeCore>()?;
     m.add_function(wrap_pyfunction!(base_jacobian, m)?)?;
@@ -374,5 +414,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(base_torques, m)?)?;
     m.add_function(wrap_pyfunction!(circle_acceleration, m)?)?;
     m.add_function(wrap_pyfunction!(base_follow, m)?)?;
+    m.add_function(wrap_pyfunction!(base_track, m)?)?;
     Ok(())
 }

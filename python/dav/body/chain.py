@@ -122,9 +122,16 @@ class Tree:
             raise ValueError(f"{self.name!r} needs {self.n} finite joint values, got {q.tolist()}")
         return q
 
+    def raw(self, q) -> np.ndarray:
+        """:meth:`values` for the Rust core, which checks an array's length and finiteness
+        itself (a microsecond saved a call)."""
+        if type(q) is np.ndarray and q.dtype == np.float64 and q.ndim == 1:
+            return q
+        return self.values(q)
+
     def link_frames(self, q) -> np.ndarray:
         """Every link's frame, (n, 4, 4), in the root frame."""
-        return self._core.frames(self.values(q))[1]
+        return self._core.frames(self.raw(q))[1]
 
     def link(self, name: str) -> int:
         """The index of the link a joint turns."""
@@ -135,7 +142,7 @@ class Tree:
     def fkine_jacobian(self, q, link: int = -1) -> tuple[np.ndarray, np.ndarray]:
         """(the link's frame 4 x 4, the geometric Jacobian 6 x n of its origin) in one pass;
         the last link by default."""
-        return self._core.fkine_jacobian(self.values(q), range(self.n)[link])
+        return self._core.fkine_jacobian(self.raw(q), range(self.n)[link])
 
 
 class Chain(Tree):

@@ -64,19 +64,19 @@ class Dynamics:
 
     def inertia(self, q) -> np.ndarray:
         """D(q), n x n (eq. 2.16)."""
-        return self._core.mass_matrix(self.tree.values(q))
+        return self._core.mass_matrix(self.tree.raw(q))
 
     def coriolis(self, q, qd) -> np.ndarray:
         """C(q, q'), n x n (module docstring)."""
-        return self._core.coriolis(self.tree.values(q), self.tree.values(qd))
+        return self._core.coriolis(self.tree.raw(q), self.tree.raw(qd))
 
     def gravity_torques(self, q) -> np.ndarray:
         """g(q): the torques that hold the tree still against gravity."""
-        return self._core.gravity_torques(self.tree.values(q))
+        return self._core.gravity_torques(self.tree.raw(q))
 
     def terms(self, q, qd) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(D, C, g) at (q, q') in one call."""
-        return self._core.dynamics(self.tree.values(q), self.tree.values(qd))
+        return self._core.dynamics(self.tree.raw(q), self.tree.raw(qd))
 
     def potential(self, q) -> float:
         """P(q) = -sum_i m_i g0 . r_ci, zero at the root frame's origin."""
@@ -92,7 +92,7 @@ class Dynamics:
     def inverse(self, q, qd, qdd) -> np.ndarray:
         """tau = D q'' + C q' + g (eq. 2.18), by recursive Newton-Euler."""
         t = self.tree
-        return self._core.inverse_dynamics(t.values(q), t.values(qd), t.values(qdd))
+        return self._core.inverse_dynamics(t.raw(q), t.raw(qd), t.raw(qdd))
 
     def forward(self, q, qd, tau) -> np.ndarray:
         """q'' = D^-1 (tau - C q' - g)."""

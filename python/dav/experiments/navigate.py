@@ -3,7 +3,9 @@
 From the start (4.8, 3.0) of ``unknown-obstacles`` to G1-G4 on a 10 cm grid whose obstacles
 are all unknown, re-planning within a 15 m sensing scope. Three drivers follow the planner's
 heading: the learned navigator (an IHDR brain taught on ``scenarios-16`` with goal headings,
-thesis Example 3), the dynamic window baseline and the scripted teacher itself.
+thesis Example 3), the dynamic window baseline and the scripted teacher itself. With
+``--dynamics`` the drives (not the lessons) move the base through its dynamic model on
+slipping tyres under the controller of Fig. 2.15 (``Simulator(dynamics=True)``).
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ def run(ctx: Context) -> Report:
         for name, driver in drivers.items():
             for g in goals:
                 planner = presets.planner(world)
-                sim = Simulator(world, seed=ctx.seed)
+                sim = Simulator(world, seed=ctx.seed, dynamics=ctx.dynamics)
                 r = drive(
                     sim,
                     **driver,

@@ -29,6 +29,7 @@ class Context:
     workers: int = 2
     ray: str | None = None  # a Ray address ("auto", "local", host:port) for the trials
     worlds: Path | None = None  # a folder of world files, for the experiments that take one
+    dynamics: bool = False  # drive the base through its dynamic model (navigate)
     console: Console = field(default_factory=Console)
 
     def rng(self, stream: int = 0) -> np.random.Generator:
@@ -107,6 +108,7 @@ def execute(
     workers: int = 2,
     ray: str | None = None,
     worlds: Path | None = None,
+    dynamics: bool = False,
     console: Console | None = None,
 ) -> Path:
     if workers < 1:
@@ -119,6 +121,7 @@ def execute(
         workers=workers,
         ray=ray,
         worlds=worlds,
+        dynamics=dynamics,
         console=console or Console(),
     )
     out.mkdir(parents=True, exist_ok=True)

@@ -1,7 +1,8 @@
 """One description of a robot: what the simulator, the controllers and the planner read.
 
-A :class:`RobotSpec` gathers the footprint, the speed and acceleration limits, the laser and
-the base geometry, so that the simulator, the scripted teacher, the dynamic window baseline
+A :class:`RobotSpec` gathers the footprint, the speed and acceleration limits, the laser, the
+base's geometry, masses and tyres, and the body model (the D-H trees and inertias of
+``dav.body``), so that the simulator, the scripted teacher, the dynamic window baseline
 and the experiments all see the same body. Presets: :meth:`RobotSpec.dav` (thesis 2.2, 4.3.1)
 and :meth:`RobotSpec.jackal` (the BARN benchmark's Clearpath Jackal).
 
@@ -18,7 +19,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from dav.body import Dynamics, dynamics
 from dav.body.base import CasterBase
+from dav.body.base_dynamics import BaseInertia
 from dav.world.laser import Laser
 
 
@@ -76,6 +79,16 @@ class RobotSpec:
     limits: Limits = field(default_factory=Limits)
     laser: Laser = field(default_factory=Laser)
     base: CasterBase = field(default_factory=CasterBase)
+    # the base's masses (thesis 2.5.4) for the dynamic simulation; None: kinematic only
+    inertia: BaseInertia | None = field(default_factory=BaseInertia)
+    tyre: float = 5000.0  # N s/m, a contact's viscous tyre in the dynamic simulation
+    body: str | None = "dav"  # the body model of dav.body (D-H trees, inertias); None: a base
+
+    def upper_body(self) -> Dynamics:
+        """The dynamic model of the torso, arms and neck (:func:`dav.body.dynamics`)."""
+        if self.body is None:
+            raise ValueError(f"robot {self.name!r} has no arms, torso or neck")
+        return dynamics("upper_body")
 
     @classmethod
     def dav(cls) -> RobotSpec:
@@ -90,6 +103,8 @@ class RobotSpec:
             name="jackal",
             footprint=Footprint(0.51, 0.43),
             limits=Limits(v_max=2.0, omega_max=math.pi, accel=2.0, alpha=2 * math.pi),
+            inertia=None,
+            body=None,
         )
 
     @classmethod

@@ -109,9 +109,13 @@ class Simulator:
         robot: RobotSpec | None = None,
         encoder_noise: float = 0.01,
         seed: int | None = None,
+        dynamics: bool = False,
     ):
         self.world = world
         self.robot = robot or RobotSpec.dav()
+        if dynamics and self.robot.inertia is None:
+            raise ValueError(f"robot {self.robot.name!r} has no base inertias to simulate")
+        self.dynamics = dynamics
         self.laser, self.base = self.robot.laser, self.robot.base
         self.footprint, self.limits = self.robot.footprint, self.robot.limits
         if not encoder_noise >= 0:
@@ -148,6 +152,7 @@ class Simulator:
         self.odometry = pose.copy()
         self.velocity = np.zeros(3)
         self.phi = np.zeros(4)
+        self.joint_rates = np.zeros(8)
         self.time = 0.0
         self._next_scan = 0.0
         self.scan = self.laser.measure(self.index, self.pose, self.circles(), self.rng)
@@ -171,7 +176,8 @@ class Simulator:
 
     # -- stepping -----------------------------------------------------------------------------
 
-    def _limit(self, command, dt: float) -> np.ndarray:
+    def _target(self, command) -> np.ndarray:
+        """The command as (v_x, v_y, omega) within the speed limits."""
         c = np.asarray(command, dtype=np.float64).ravel()
         if c.shape == (2,):
             c = np.array([c[0], 0.0, c[1]])
@@ -180,15 +186,19 @@ class Simulator:
                 f"command must be finite (v, omega) or (v_x, v_y, omega), got {command}"
             )
         lim = self.limits
-        target = np.array(
+        return np.array(
             [
                 min(max(c[0], lim.v_min), lim.v_max),
                 min(max(c[1], -lim.v_lateral), lim.v_lateral),
                 min(max(c[2], -lim.omega_max), lim.omega_max),
             ]
         )
+
+    def _limit(self, command, dt: float) -> np.ndarray:
+        """The body velocity after dt: toward the command within the acceleration limits."""
+        lim = self.limits
         step = np.array([lim.accel, lim.accel, lim.alpha]) * dt
-        return self.velocity + np.clip(target - self.velocity, -step, step)
+        return self.velocity + np.clip(self._target(command) - self.velocity, -step, step)
 
     def _move_people(self, dt: float) -> None:
         """People step on, except where they would come within 5 cm of the robot: then they
@@ -247,14 +257,12 @@ class Simulator:
         cy, sy = math.cos(yaw), math.sin(yaw)
         return np.array([x + cy * dx - sy * dy, y + sy * dx + cy * dy, yaw + w * dt])
 
-    def step(self, command, dt: float = 0.1) -> StepResult:
-        """Advances the world by dt seconds under the commanded body velocity."""
-        if not (math.isfinite(dt) and dt > 0):
-            raise ValueError(f"dt must be a positive number of seconds, got {dt}")
+    def _drive(self, command, dt: float) -> tuple[np.ndarray, bool]:
+        """The kinematic model: the body velocity ramps toward the command within the
+        acceleration limits; the pose moves in sub-steps short enough that no wall can be
+        jumped over. Returns the joint rates and whether the robot collided."""
         v = self._limit(command, dt)
-        self._move_people(dt)
         circles = self.circles()
-        # Sub-steps short enough that no wall can be jumped over.
         reach = math.hypot(v[0], v[1]) * dt + abs(v[2]) * dt * 0.5 * math.hypot(
             self.footprint.length, self.footprint.width
         )
@@ -268,10 +276,63 @@ class Simulator:
                 break
             self.pose = candidate
             self.phi = self.base.steer(self.phi, v, dt / n_sub)
-        self.pose[2] = wrap(self.pose[2])
         self.velocity = v
+        return self.base.jacobian(self.phi) @ v, collision
+
+    PERIOD = 0.01  # s: the base controller's sampling in the dynamic model (thesis 2.5.4)
+    GAIN = 5.0  # 1/s: its velocity servo
+
+    def _drive_dynamics(self, command, dt: float) -> tuple[np.ndarray, bool]:
+        """The dynamic model (``dynamics=True``): the base's Lagrangian dynamics on viscous
+        tyres under the feedback-linearising controller of Fig. 2.15, servoing the body
+        velocity toward the command (``dav_core::body::base``), one 10 ms period at a time;
+        a period whose end pose touches anything is undone and the base stopped. The joint
+        rates returned are the encoders' increments over the step by its length."""
+        target = self._target(command)  # the servo and its acceleration limits set the ramp
+        lim, robot = self.limits, self.robot
+        max_accel = (lim.accel, lim.accel, lim.alpha)
+        collision = False
+        state = (tuple(self.pose), tuple(self.velocity), tuple(self.phi), tuple(self.joint_rates))
+        circles = self.circles()
+        # the steering joints settle on their tyres with I_s / (b^2 c): take substeps of
+        # half of it at most (explicit integration), and at least 20 a period
+        settle = robot.inertia.i_s / (self.base.b**2 * robot.tyre)
+        substeps = max(20, math.ceil(self.PERIOD / (0.5 * settle)))
+        periods = max(1, round(dt / self.PERIOD))
+        turned = np.zeros(8)  # the encoders' increments over the step
+        for _ in range(periods):
+            after = _core.base_track(
+                self.base.dims,
+                robot.inertia.values,
+                robot.tyre,
+                0.0,
+                state,
+                tuple(target),
+                self.GAIN,
+                max_accel,
+                1,
+                self.PERIOD,
+                substeps,
+            )
+            if self.blocked(np.array(after[0]), circles):
+                collision = True
+                state = (state[0], (0.0, 0.0, 0.0), state[2], (0.0,) * 8)
+                break
+            turned += 0.5 * self.PERIOD * (np.array(state[3]) + after[3])
+            state = after
+        self.pose, self.velocity = np.array(state[0]), np.array(state[1])
+        self.phi, self.joint_rates = np.array(state[2]), np.array(state[3])
+        return turned / (periods * self.PERIOD), collision
+
+    def step(self, command, dt: float = 0.1) -> StepResult:
+        """Advances the world by dt seconds under the commanded body velocity."""
+        if not (math.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt must be a positive number of seconds, got {dt}")
+        self._move_people(dt)
+        drive = self._drive_dynamics if self.dynamics else self._drive
+        q_dot, collision = drive(command, dt)
+        self.pose[2] = wrap(self.pose[2])
         B = self.base.jacobian(self.phi)
-        q_dot = B @ v
         if self.encoder_noise > 0:
             q_dot = q_dot + self.rng.normal(0.0, self.encoder_noise, size=8)
         estimate = np.linalg.solve(B.T @ B, B.T @ q_dot)
@@ -279,7 +340,7 @@ class Simulator:
         self.time += dt
         new_scan = self.time + 1e-9 >= self._next_scan
         if new_scan:
-            self.scan = self.laser.measure(self.index, self.pose, circles, self.rng)
+            self.scan = self.laser.measure(self.index, self.pose, self.circles(), self.rng)
             self._next_scan += 1.0 / self.laser.rate_hz
         return self._result(q_dot, estimate, collision, new_scan)
 

@@ -430,6 +430,40 @@ impl Loop {
     }
 }
 
+impl Loop {
+    /// Drive the plant for `periods` sampling periods toward the body velocity `target`: the
+    /// inner loop of eq. 2.55 with u = gain (target - v_hat), each component clipped to
+    /// `max_accel`, v_hat = B^+ q' from the encoders (a velocity servo in place of the
+    /// circle's outer loop, for a navigator that commands velocities).
+    #[allow(clippy::too_many_arguments)]
+    pub fn track(
+        &self,
+        plant_model: &Model,
+        plant: Plant,
+        state: &mut State,
+        target: Vec3,
+        gain: f64,
+        max_accel: Vec3,
+        periods: usize,
+    ) {
+        let h = self.period / self.substeps as f64;
+        for _ in 0..periods {
+            let v_hat = self
+                .controller
+                .geometry
+                .body_velocity(&state.phi, &state.q_dot);
+            let u = [0, 1, 2]
+                .map(|i| (gain * (target[i] - v_hat[i])).clamp(-max_accel[i], max_accel[i]));
+            let tau =
+                self.controller
+                    .torques(self.k_perp, &state.phi, v_hat, u, Some(&state.q_dot));
+            for _ in 0..self.substeps {
+                plant_model.step(plant, state, &tau, h);
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
