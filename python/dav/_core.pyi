@@ -1,10 +1,13 @@
 """Type stubs of the private extension module built from crates/dav-py (do not import it
-directly: use dav.learn)."""
+directly: use dav.learn, dav.world, dav.body)."""
 
 import numpy as np
 from numpy.typing import NDArray
 
 F64 = NDArray[np.float64]
+V3 = tuple[float, float, float]
+V4 = tuple[float, float, float, float]
+V8 = tuple[float, float, float, float, float, float, float, float]
 
 def build_info() -> str: ...
 def amnesic_weights(n: int, n1: float, n2: float, b: float, d: float) -> tuple[float, float]: ...
@@ -76,3 +79,64 @@ class GridPlannerCore:
     def path(
         self, row: int, col: int, facing: int | None = None, max_len: int = 100000
     ) -> list[tuple[int, int]]: ...
+
+class BodyTreeCore:
+    def __init__(
+        self,
+        parents: list[int],
+        mounts: F64,
+        dh: F64,
+        mass: F64,
+        com: F64,
+        inertia: F64,
+        gravity: V3,
+    ) -> None: ...
+    @property
+    def n(self) -> int: ...
+    def frames(self, q: F64) -> tuple[F64, F64]: ...
+    def fkine_jacobian(self, q: F64, end: int) -> tuple[F64, F64]: ...
+    def mass_matrix(self, q: F64) -> F64: ...
+    def coriolis(self, q: F64, qd: F64) -> F64: ...
+    def gravity_torques(self, q: F64) -> F64: ...
+    def terms(self, q: F64, qd: F64) -> tuple[F64, F64, F64]: ...
+    def inverse_dynamics(self, q: F64, qd: F64, qdd: F64) -> F64: ...
+
+def base_jacobian(g: V3, phi: V4) -> F64: ...
+def base_jacobian_rate(g: V3, phi: V4, v: V3) -> V8: ...
+def base_body_velocity(g: V3, phi: V4, q_dot: V8) -> V3: ...
+def base_steer(g: V3, phi: V4, v: V3, dt: float) -> V4: ...
+def base_mass_bias(g: V3, inertia: V4, phi: V4, v: V3) -> tuple[tuple[V3, V3, V3], V3]: ...
+def base_torques(
+    g: V3, inertia: V4, k_perp: float, phi: V4, v: V3, u: V3, q_dot: V8 | None = None
+) -> V8: ...
+def circle_acceleration(
+    c: tuple[float, ...], pose: V3, v_world: tuple[float, float], omega: float
+) -> V3: ...
+def base_follow(
+    plant_geometry: V3,
+    plant_inertia: V4,
+    tyre: float | None,
+    controller_geometry: V3,
+    controller_inertia: V4,
+    k_perp: float,
+    path: tuple[float, ...],
+    pose: V3,
+    phi: V4,
+    steps: int,
+    period: float,
+    substeps: int,
+    noise: F64,
+) -> dict[str, F64]: ...
+def base_track(
+    geometry: V3,
+    inertia: V4,
+    tyre: float | None,
+    k_perp: float,
+    state: tuple[V3, V3, V4, V8],
+    target: V3,
+    gain: float,
+    max_accel: V3,
+    periods: int,
+    period: float = 0.01,
+    substeps: int = 20,
+) -> tuple[V3, V3, V4, V8]: ...

@@ -176,7 +176,7 @@ impl BodyTreeCore {
 
     /// (D, C, g) at (q, q') in one call.
     #[allow(clippy::type_complexity)]
-    fn dynamics<'py>(
+    fn terms<'py>(
         &self,
         py: Python<'py>,
         q: PyReadonlyArray1<'py, f64>,
@@ -186,11 +186,12 @@ impl BodyTreeCore {
         Bound<'py, PyArray2<f64>>,
         Bound<'py, PyArray1<f64>>,
     )> {
-        Ok((
-            self.mass_matrix(py, q.clone())?,
-            self.coriolis(py, q.clone(), qd)?,
-            self.gravity_torques(py, q)?,
-        ))
+        let n = self.tree.n();
+        let (mut d, mut c, mut g) = (vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n]);
+        self.tree
+            .terms(slice1(&q, "q")?, slice1(&qd, "qd")?, &mut d, &mut c, &mut g)
+            .map_err(err)?;
+        Ok((square(py, d, n), square(py, c, n), g.to_pyarray(py)))
     }
 
     /// tau by recursive Newton-Euler.
@@ -216,11 +217,7 @@ impl BodyTreeCore {
 
 fn model(geometry: [f64; 3], inertia: [f64; 4]) -> Model {
     Model {
-        geometry: Geometry {
-            r: geometry[0],
-            a: geometry[1],
-            b: geometry[2],
-        },
+        geometry: self::geometry(geometry),
         inertia: Inertia {
             m: inertia[0],
             inertia: inertia[1],
@@ -231,7 +228,11 @@ fn model(geometry: [f64; 3], inertia: [f64; 4]) -> Model {
 }
 
 fn geometry(g: [f64; 3]) -> Geometry {
-    model(g, [1.0; 4]).geometry
+    Geometry {
+        r: g[0],
+        a: g[1],
+        b: g[2],
+    }
 }
 
 /// B(phi), 8 x 3, for the geometry (r, a, b).

@@ -152,9 +152,7 @@ class Chain(Tree):
     def __init__(self, name: str, links: Sequence[Link], base: np.ndarray | None = None):
         self.base = np.eye(4) if base is None else np.asarray(base, dtype=np.float64)
         n = len(links)
-        mounts = np.tile(np.eye(4), (max(n, 1), 1, 1))
-        mounts[0] = self.base
-        super().__init__(name, links, range(-1, n - 1), mounts[:n])
+        super().__init__(name, links, range(-1, n - 1), [self.base] + [np.eye(4)] * (n - 1))
 
     def frames(self, q) -> np.ndarray:
         """The base frame and every link's frame, (n + 1, 4, 4), in the mount's frame."""

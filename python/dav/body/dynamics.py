@@ -76,7 +76,7 @@ class Dynamics:
 
     def terms(self, q, qd) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(D, C, g) at (q, q') in one call."""
-        return self._core.dynamics(self.tree.raw(q), self.tree.raw(qd))
+        return self._core.terms(self.tree.raw(q), self.tree.raw(qd))
 
     def potential(self, q) -> float:
         """P(q) = -sum_i m_i g0 . r_ci, zero at the root frame's origin."""

@@ -257,10 +257,11 @@ class Simulator:
         cy, sy = math.cos(yaw), math.sin(yaw)
         return np.array([x + cy * dx - sy * dy, y + sy * dx + cy * dy, yaw + w * dt])
 
-    def _drive(self, command, dt: float) -> tuple[np.ndarray, bool]:
+    def _drive(self, command, dt: float) -> tuple[np.ndarray, np.ndarray, bool]:
         """The kinematic model: the body velocity ramps toward the command within the
         acceleration limits; the pose moves in sub-steps short enough that no wall can be
-        jumped over. Returns the joint rates and whether the robot collided."""
+        jumped over. Returns B(phi) at the end, the joint rates and whether the robot
+        collided."""
         v = self._limit(command, dt)
         circles = self.circles()
         reach = math.hypot(v[0], v[1]) * dt + abs(v[2]) * dt * 0.5 * math.hypot(
@@ -277,12 +278,13 @@ class Simulator:
             self.pose = candidate
             self.phi = self.base.steer(self.phi, v, dt / n_sub)
         self.velocity = v
-        return self.base.jacobian(self.phi) @ v, collision
+        B = self.base.jacobian(self.phi)
+        return B, B @ v, collision
 
     PERIOD = 0.01  # s: the base controller's sampling in the dynamic model (thesis 2.5.4)
     GAIN = 5.0  # 1/s: its velocity servo
 
-    def _drive_dynamics(self, command, dt: float) -> tuple[np.ndarray, bool]:
+    def _drive_dynamics(self, command, dt: float) -> tuple[np.ndarray, np.ndarray, bool]:
         """The dynamic model (``dynamics=True``): the base's Lagrangian dynamics on viscous
         tyres under the feedback-linearising controller of Fig. 2.15, servoing the body
         velocity toward the command (``dav_core::body::base``), one 10 ms period at a time;
@@ -322,7 +324,7 @@ class Simulator:
             state = after
         self.pose, self.velocity = np.array(state[0]), np.array(state[1])
         self.phi, self.joint_rates = np.array(state[2]), np.array(state[3])
-        return turned / (periods * self.PERIOD), collision
+        return self.base.jacobian(self.phi), turned / (periods * self.PERIOD), collision
 
     def step(self, command, dt: float = 0.1) -> StepResult:
         """Advances the world by dt seconds under the commanded body velocity."""
@@ -330,9 +332,8 @@ class Simulator:
             raise ValueError(f"dt must be a positive number of seconds, got {dt}")
         self._move_people(dt)
         drive = self._drive_dynamics if self.dynamics else self._drive
-        q_dot, collision = drive(command, dt)
+        B, q_dot, collision = drive(command, dt)
         self.pose[2] = wrap(self.pose[2])
-        B = self.base.jacobian(self.phi)
         if self.encoder_noise > 0:
             q_dot = q_dot + self.rng.normal(0.0, self.encoder_noise, size=8)
         estimate = np.linalg.solve(B.T @ B, B.T @ q_dot)

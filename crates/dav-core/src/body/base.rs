@@ -89,25 +89,34 @@ impl Geometry {
         out
     }
 
-    /// B^T B (3 x 3) and B^T x.
-    fn normal(&self, b: &Bmat, x: &[f64; 8]) -> (Mat3, Vec3) {
-        let mut btb = [[0.0; 3]; 3];
-        let mut btx = [0.0; 3];
+    /// B^T x.
+    fn transposed(b: &Bmat, x: &[f64; 8]) -> Vec3 {
+        let mut out = [0.0; 3];
         for (row, xi) in b.iter().zip(x) {
             for i in 0..3 {
-                btx[i] += row[i] * xi;
+                out[i] += row[i] * xi;
+            }
+        }
+        out
+    }
+
+    /// B^T B.
+    fn gram(b: &Bmat) -> Mat3 {
+        let mut out = [[0.0; 3]; 3];
+        for row in b {
+            for i in 0..3 {
                 for j in 0..3 {
-                    btb[i][j] += row[i] * row[j];
+                    out[i][j] += row[i] * row[j];
                 }
             }
         }
-        (btb, btx)
+        out
     }
 
     /// Least-squares body velocity from joint rates, (B^T B)^-1 B^T q' (eq. 5.16).
     pub fn body_velocity(&self, phi: &[f64; 4], q_dot: &[f64; 8]) -> Vec3 {
-        let (btb, btx) = self.normal(&self.jacobian(phi), q_dot);
-        solve3(&btb, btx)
+        let b = self.jacobian(phi);
+        solve3(&Self::gram(&b), Self::transposed(&b, q_dot))
     }
 
     /// The steering angles after dt at body velocity v (the steering rows of eq. 2.7). A
@@ -186,7 +195,7 @@ impl Model {
     /// v' of eq. 2.50 for the joint torques tau.
     pub fn acceleration(&self, phi: &[f64; 4], v: Vec3, tau: &[f64; 8]) -> Vec3 {
         let b = self.geometry.jacobian(phi);
-        let (_, bt_tau) = self.geometry.normal(&b, tau);
+        let bt_tau = Geometry::transposed(&b, tau);
         let bias = self.bias(phi, v);
         solve3(&self.mass(phi), [0, 1, 2].map(|i| bt_tau[i] - bias[i]))
     }
@@ -207,8 +216,7 @@ impl Model {
         let mass = self.mass(phi);
         let bias = self.bias(phi, v);
         let force = [0, 1, 2].map(|i| dot3(mass[i], u) + bias[i]);
-        let (btb, _) = self.geometry.normal(&b, &[0.0; 8]);
-        let y = solve3(&btb, force);
+        let y = solve3(&Geometry::gram(&b), force);
         let mut tau = b.map(|row| dot3(row, y));
         if let (Some(q_dot), true) = (q_dot, k_perp > 0.0) {
             let fit = self.geometry.body_velocity(phi, q_dot);
@@ -394,7 +402,6 @@ impl Loop {
         let geometry = self.controller.geometry;
         let (mut state, mut estimate) = (start, start.pose);
         let mut log = Log::default();
-        let h = self.period / self.substeps as f64;
         for k in 0..=steps {
             log.pose.push(state.pose);
             log.estimate.push(estimate);
@@ -418,19 +425,31 @@ impl Loop {
                 -s * a[0] + c * a[1] - v_hat[2] * v_hat[0],
                 a[2],
             ];
-            let tau = self
-                .controller
-                .torques(self.k_perp, &state.phi, v_hat, u, Some(&q_dot));
-            for _ in 0..self.substeps {
-                plant_model.step(plant, &mut state, &tau, h);
-            }
+            self.actuate(plant_model, plant, &mut state, v_hat, u, &q_dot);
             advance_pose(&mut estimate, v_hat, self.period);
         }
         log
     }
-}
 
-impl Loop {
+    /// One period: the inner loop's torques for u, held over the plant's substeps.
+    fn actuate(
+        &self,
+        plant_model: &Model,
+        plant: Plant,
+        state: &mut State,
+        v_hat: Vec3,
+        u: Vec3,
+        q_dot: &[f64; 8],
+    ) {
+        let tau = self
+            .controller
+            .torques(self.k_perp, &state.phi, v_hat, u, Some(q_dot));
+        let h = self.period / self.substeps as f64;
+        for _ in 0..self.substeps {
+            plant_model.step(plant, state, &tau, h);
+        }
+    }
+
     /// Drive the plant for `periods` sampling periods toward the body velocity `target`: the
     /// inner loop of eq. 2.55 with u = gain (target - v_hat), each component clipped to
     /// `max_accel`, v_hat = B^+ q' from the encoders (a velocity servo in place of the
@@ -446,20 +465,12 @@ impl Loop {
         max_accel: Vec3,
         periods: usize,
     ) {
-        let h = self.period / self.substeps as f64;
         for _ in 0..periods {
-            let v_hat = self
-                .controller
-                .geometry
-                .body_velocity(&state.phi, &state.q_dot);
+            let q_dot = state.q_dot;
+            let v_hat = self.controller.geometry.body_velocity(&state.phi, &q_dot);
             let u = [0, 1, 2]
                 .map(|i| (gain * (target[i] - v_hat[i])).clamp(-max_accel[i], max_accel[i]));
-            let tau =
-                self.controller
-                    .torques(self.k_perp, &state.phi, v_hat, u, Some(&state.q_dot));
-            for _ in 0..self.substeps {
-                plant_model.step(plant, state, &tau, h);
-            }
+            self.actuate(plant_model, plant, state, v_hat, u, &q_dot);
         }
     }
 }

@@ -67,12 +67,6 @@ pub struct Pose {
     pub p: Vec3,
 }
 
-impl Default for Pose {
-    fn default() -> Self {
-        Pose::IDENTITY
-    }
-}
-
 impl Pose {
     pub const IDENTITY: Pose = Pose {
         r: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],

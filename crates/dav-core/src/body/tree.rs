@@ -37,7 +37,7 @@ pub struct Link {
 }
 
 /// The kinematic state at one configuration: every joint's axis frame and link frame.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Frames {
     /// Frame i-1 of joint i (its z axis is the joint axis), in the root frame.
     pub axis: Vec<Pose>,
@@ -98,11 +98,6 @@ impl Tree {
 
     pub fn links(&self) -> &[Link] {
         &self.links
-    }
-
-    /// The joints that move link `i` (its ancestors and itself), root first.
-    pub fn ancestors(&self, i: usize) -> &[usize] {
-        &self.ancestors[i]
     }
 
     fn check(&self, what: &str, v: &[f64]) -> Result<(), Error> {
@@ -166,13 +161,48 @@ impl Tree {
 
     /// D(q), n x n row-major: sum over links of m Jv^T Jv + Jw^T I Jw (eq. 2.16).
     pub fn mass_matrix(&self, q: &[f64], out: &mut [f64]) -> Result<(), Error> {
+        self.mass_matrix_at(&self.frames(q)?, out);
+        Ok(())
+    }
+
+    /// g(q): the torques that hold the tree still, -sum_l m_l Jv_l^T g0.
+    pub fn gravity_torques(&self, q: &[f64], out: &mut [f64]) -> Result<(), Error> {
+        self.gravity_at(&self.frames(q)?, out);
+        Ok(())
+    }
+
+    /// C(q, q'), n x n row-major, the factorisation of the module docstring.
+    pub fn coriolis(&self, q: &[f64], qd: &[f64], out: &mut [f64]) -> Result<(), Error> {
         let f = self.frames(q)?;
+        self.check("qd", qd)?;
+        self.coriolis_at(&f, qd, out);
+        Ok(())
+    }
+
+    /// D, C and g at (q, q') from one pass of the frames.
+    pub fn terms(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        d: &mut [f64],
+        c: &mut [f64],
+        g: &mut [f64],
+    ) -> Result<(), Error> {
+        let f = self.frames(q)?;
+        self.check("qd", qd)?;
+        self.mass_matrix_at(&f, d);
+        self.coriolis_at(&f, qd, c);
+        self.gravity_at(&f, g);
+        Ok(())
+    }
+
+    fn mass_matrix_at(&self, f: &Frames, out: &mut [f64]) {
         let n = self.n();
         out.iter_mut().for_each(|v| *v = 0.0);
         let mut jv = Vec::with_capacity(n);
         let mut iz = Vec::with_capacity(n);
         for l in 0..n {
-            let (r, inertia) = self.placed_inertia(&f, l);
+            let (r, inertia) = self.placed_inertia(f, l);
             let m = self.links[l].mass;
             let anc = &self.ancestors[l];
             jv.clear();
@@ -193,22 +223,18 @@ impl Tree {
                 }
             }
         }
-        Ok(())
     }
 
-    /// g(q): the torques that hold the tree still, -sum_l m_l Jv_l^T g0.
-    pub fn gravity_torques(&self, q: &[f64], out: &mut [f64]) -> Result<(), Error> {
-        let f = self.frames(q)?;
+    fn gravity_at(&self, f: &Frames, out: &mut [f64]) {
         out.iter_mut().for_each(|v| *v = 0.0);
         for l in 0..self.n() {
-            let (r, _) = self.placed_inertia(&f, l);
+            let (r, _) = self.placed_inertia(f, l);
             let m = self.links[l].mass;
             for &k in &self.ancestors[l] {
                 let jv = cross(f.axis[k].z(), sub(r, f.axis[k].p));
                 out[k] -= m * dot(self.gravity, jv);
             }
         }
-        Ok(())
     }
 
     /// Every link's angular velocity, its frame origin's velocity, and each joint axis
@@ -230,12 +256,9 @@ impl Tree {
         (w, v, v_axis)
     }
 
-    /// C(q, q'), n x n row-major, the factorisation of the module docstring.
-    pub fn coriolis(&self, q: &[f64], qd: &[f64], out: &mut [f64]) -> Result<(), Error> {
-        let f = self.frames(q)?;
-        self.check("qd", qd)?;
+    fn coriolis_at(&self, f: &Frames, qd: &[f64], out: &mut [f64]) {
         let n = self.n();
-        let (w, v, v_axis) = self.velocities(&f, qd);
+        let (w, v, v_axis) = self.velocities(f, qd);
         // the rate of each joint axis: it is fixed in the parent link
         let z_rate: Vec<Vec3> = (0..n)
             .map(|k| match self.links[k].parent {
@@ -247,7 +270,7 @@ impl Tree {
         let (mut jv, mut jv_rate, mut iz, mut iz_rate, mut spin) =
             (vec![], vec![], vec![], vec![], vec![]);
         for l in 0..n {
-            let (r, inertia) = self.placed_inertia(&f, l);
+            let (r, inertia) = self.placed_inertia(f, l);
             let r_rate = add(v[l], cross(w[l], sub(r, f.link[l].p)));
             let m = self.links[l].mass;
             let anc = &self.ancestors[l];
@@ -272,7 +295,6 @@ impl Tree {
                 }
             }
         }
-        Ok(())
     }
 
     /// tau = D q'' + C q' + g by recursive Newton-Euler: outward the links' velocities and
@@ -373,9 +395,7 @@ mod tests {
         let (q, qd, qdd) = ([0.2, -0.4, 0.9], [0.5, 1.1, -0.7], [0.3, -0.2, 0.8]);
         let n = 3;
         let (mut d, mut c, mut g, mut tau) = (vec![0.0; 9], vec![0.0; 9], vec![0.0; 3], [0.0; 3]);
-        tree.mass_matrix(&q, &mut d).unwrap();
-        tree.coriolis(&q, &qd, &mut c).unwrap();
-        tree.gravity_torques(&q, &mut g).unwrap();
+        tree.terms(&q, &qd, &mut d, &mut c, &mut g).unwrap();
         tree.inverse_dynamics(&q, &qd, &qdd, &mut tau).unwrap();
         for k in 0..n {
             let le: f64 = (0..n)
