@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dav.body.model import chains, joints
+from dav.body.model import chains, joints, whole_body
 from dav.plotting import figure, save
 
 # The D-H tables give no joint offsets: at theta = 0 the torso's 0.32 m link lies forward, so
@@ -23,7 +23,6 @@ POSES: dict[str, dict[str, float]] = {
     "zero": {},
     "reach": UPRIGHT | {"left_arm_1": -0.6, "left_arm_4": -1.2, "neck_pitch": 0.4},
 }
-ENDS = ("left_hand", "right_hand", "left_camera", "right_camera")
 
 
 def pose(name: str) -> dict[str, float]:
@@ -49,7 +48,7 @@ def draw_body(q: Mapping[str, float], out: str | Path, title: str = "") -> Path:
         "left_camera": "tab:green",
         "right_camera": "tab:purple",
     }
-    for end in ENDS:
+    for end in whole_body():
         c = chains()[end]
         f = c.frames({j: q.get(j, 0.0) for j in c.joints})
         o = f[:, :3, 3]

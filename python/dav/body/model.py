@@ -86,6 +86,11 @@ def upper_body() -> Tree:
     return Tree("upper_body", links, parents, mounts)
 
 
+def whole_body() -> tuple[str, ...]:
+    """The whole-body chains' names, from the base frame to each hand and each camera."""
+    return tuple(_data()["whole_body"])
+
+
 @cache
 def chains() -> dict[str, Chain]:
     """The chains by name: the D-H tables alone (``arm``, ``neck``, ``neck_right``,

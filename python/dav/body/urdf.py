@@ -1,11 +1,11 @@
 """Dav's body as URDF (the kinematic tree and the assumed inertias), for standard tools.
 
-The D-H chains share joints (both arms and the neck hang from the same torso joints; both eyes
-tilt on one joint), so the tree is: base_link -> torso (roll, pitch) -> three fixed mounts (the
-torso end frames of Table 2.2 a-c) -> each arm's 7 joints -> its hand frame, and the neck's 3
-joints -> the eye tilt -> the two camera frames. A D-H link A_i = Rz(theta_i) Tz(d_i) Tx(a_i)
-Rx(alpha_i) becomes a revolute joint about the z axis of the frame before it, followed by the
-fixed part Tz(d_i) Tx(a_i) Rx(alpha_i) as the next joint's origin (or a fixed joint at the end).
+The tree is the upper body's (:func:`dav.body.model.upper_body`): base_link -> torso (roll,
+pitch) -> each arm's 7 joints -> its hand frame, and the neck's 3 joints -> the eye tilt -> the
+two camera frames, where the whole-body chains end. A D-H link A_i = Rz(theta_i) Tz(d_i) Tx(a_i)
+Rx(alpha_i) becomes a revolute joint about the z axis of the frame before it; the link's fixed
+part Tz(d_i) Tx(a_i) Rx(alpha_i), times the child's mount, is the next joint's origin, and the
+fixed part of a chain's last row places its end frame.
 Joint names are those of the data file; the hands' and the base's joints are not in it (the
 base rolls in the world, the hands are in no table).
 """
@@ -19,7 +19,7 @@ import numpy as np
 
 from dav.body.chain import fixed_part
 from dav.body.dynamics import LinkInertia
-from dav.body.model import dh_links, joints, link_inertias, torso_height
+from dav.body.model import chain, dynamics, joints, whole_body
 
 
 def _rpy(R: np.ndarray) -> tuple[float, float, float]:
@@ -69,53 +69,27 @@ class _Builder:
                 el, "limit", lower=f"{j.lower}", upper=f"{j.upper}", effort="100", velocity="3"
             )
 
-    def chain(self, parent: str, origin: np.ndarray, links, inertias, end: str | None) -> str:
-        """Revolute joints for D-H links; returns the last link's name."""
-        for link, inertia in zip(links, inertias, strict=True):
-            child = f"{link.joint}_link"
-            # the link's body moves with the joint; its centre is given in frame i = joint
-            # frame x fixed part, which the inertial's origin carries
-            self.link(child, inertia, fixed_part(link))
-            self.joint(link.joint, "revolute", parent, child, origin)
-            parent, origin = child, fixed_part(link)
-        if end is not None:
-            self.link(end)
-            self.joint(f"{end}_fixed", "fixed", parent, end, origin)
-            return end
-        return parent
-
 
 def to_urdf() -> str:
     """The URDF document (a string)."""
     b = _Builder()
-    torso0 = np.eye(4)
-    torso0[2, 3] = torso_height()
-    # the torso's two joints; link 2's inertia is the neck table's (the one on the mid-plane)
-    torso = dh_links("torso_neck")
-    torso_in = link_inertias("torso_neck")
-    top = b.chain("base_link", torso0, torso, torso_in, end=None)
-    mounts = {
-        "left_arm_mount": "torso_left",
-        "right_arm_mount": "torso_right",
-        "neck_mount": "torso_neck",
-    }
-    for mount, table in mounts.items():
-        b.link(mount)
-        b.joint(f"{mount}_fixed", "fixed", top, mount, fixed_part(dh_links(table)[1]))
-    for side in ("left", "right"):
-        b.chain(
-            f"{side}_arm_mount",
-            np.eye(4),
-            dh_links("arm", f"{side}_"),
-            link_inertias("arm"),
-            end=f"{side}_hand",
-        )
-    neck, neck_in = dh_links("neck"), link_inertias("neck")
-    eyes = b.chain("neck_mount", np.eye(4), neck, neck_in, end=None)  # ends at eye_tilt_link
-    for side, table in (("left", "neck"), ("right", "neck_right")):
-        b.link(f"{side}_camera")
-        b.joint(
-            f"{side}_camera_fixed", "fixed", eyes, f"{side}_camera", fixed_part(dh_links(table)[3])
-        )
+    model = dynamics("upper_body")
+    tree = model.tree
+    for link, parent, mount, inertia in zip(
+        tree.links, tree.parents, tree.mounts, model.links, strict=True
+    ):
+        child = f"{link.joint}_link"
+        # the link's body moves with the joint; its centre is given in frame i = joint
+        # frame x fixed part, which the inertial's origin carries
+        b.link(child, inertia, fixed_part(link))
+        if parent < 0:
+            b.joint(link.joint, "revolute", "base_link", child, mount)
+        else:
+            above = tree.links[parent]
+            b.joint(link.joint, "revolute", f"{above.joint}_link", child, fixed_part(above) @ mount)
+    for end in whole_body():
+        last = chain(end).links[-1]
+        b.link(end)
+        b.joint(f"{end}_fixed", "fixed", f"{last.joint}_link", end, fixed_part(last))
     ET.indent(b.robot)
     return '<?xml version="1.0"?>\n' + ET.tostring(b.robot, encoding="unicode") + "\n"
