@@ -75,6 +75,7 @@ bench: $(DEV)
 	$(PY) bench/sim.py
 	$(PY) bench/planner.py
 	$(PY) bench/body.py
+	$(PY) bench/base_circle_gain.py
 	$(PY) bench/navigator.py
 	$(PY) bench/teach.py
 	$(PY) bench/attention_levers.py

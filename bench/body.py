@@ -4,8 +4,9 @@ Calls timed (median of repeats, microseconds per call, the same random configura
 forward kinematics + geometric Jacobian of the 7-DOF arm (Table 2.4), its inverse dynamics by
 recursive Newton-Euler, D(q), C(q, q') and g(q) of the upper body (torso, both arms, neck and
 eye tilt: the 20-joint tree of ``dav body urdf``), and the 60 s of the base-circle run at
-10 ms. Pinocchio's models are built from our D-H rows (the arm) and from our URDF (the upper
-body); the Toolbox's from our D-H rows (it has no tree dynamics for the URDF's branches).
+10 ms. Pinocchio's models come from our URDF (the arm: the left arm, every other joint locked);
+the Toolbox's from our D-H rows (it has no tree dynamics for the URDF's branches). The
+Toolbox's calls are timed over a twentieth of the states (they are slow).
 Targets (issue 14): 5, 10, 50 us and 1 s.
 
     python bench/body.py [--calls 2000]
@@ -41,22 +42,15 @@ def per_call(fn, args, repeats: int = 5) -> float:
     return float(np.median(times))
 
 
-def pinocchio_arm(arm):
+def pinocchio_arm(urdf: str):
+    """Pinocchio's left arm: our URDF with every other joint locked at 0."""
     import pinocchio as pin
 
-    model = pin.Model()
-    parent, placement = 0, pin.SE3.Identity()
-    for link, k in zip(arm.tree.links, arm.links, strict=True):
-        parent = model.addJoint(parent, pin.JointModelRZ(), placement, link.joint)
-        placement = pin.SE3(np.eye(3), np.array([0.0, 0.0, link.d])) * pin.SE3(
-            pin.utils.rotate("x", link.alpha), np.array([link.a, 0.0, 0.0])
-        )
-        com = placement.rotation @ k.com + placement.translation
-        tensor = placement.rotation @ k.inertia @ placement.rotation.T
-        model.appendBodyToJoint(parent, pin.Inertia(k.mass, com, tensor), pin.SE3.Identity())
-    frame = model.addFrame(pin.Frame("end", parent, 0, placement, pin.FrameType.OP_FRAME))
-    model.gravity.linear = arm.gravity
-    return pin, model, frame
+    full = pin.buildModelFromXML(urdf)
+    arm = {f"left_arm_{i}" for i in range(1, 8)}
+    locked = [full.getJointId(n) for n in full.names[1:] if n not in arm]
+    model = pin.buildReducedModel(full, locked, np.zeros(full.nq))
+    return pin, model, model.getFrameId("left_hand")
 
 
 def rtb_arm(arm):
@@ -85,7 +79,7 @@ def main() -> None:
         "ours: upper body D, C, g (us)": per_call(upper.terms, qu),
     }
     try:
-        pin, model, frame = pinocchio_arm(arm)
+        pin, model, frame = pinocchio_arm(to_urdf())
         data = model.createData()
 
         def pin_kin(q, *_):

@@ -276,3 +276,22 @@ def test_experiment_base_circle_quick(tmp_path):
 def test_dynamics_is_navigates_flag_only(tmp_path):
     result = runner.invoke(app, ["experiment", "corner", "--dynamics", "--out", str(tmp_path)])
     assert result.exit_code == 2 and "only navigate takes --dynamics" in result.output
+
+
+def test_navigate_drives_the_dynamic_base_with_dynamics(tmp_path):
+    brain = tmp_path / "brain.dav"
+    taught = runner.invoke(
+        app, ["train", "--world", "msu-floor2", "--out", str(brain), "--minutes", "0.5"]
+    )
+    assert taught.exit_code == 0, taught.output
+    runs = {}
+    for flags in ([], ["--dynamics"]):
+        result = runner.invoke(
+            app,
+            ["navigate", "--world", "msu-floor2", "--brain", str(brain), "--wander"]
+            + ["--minutes", "0.2", "--json", *flags],
+        )
+        assert result.exit_code == 0, result.output
+        runs[bool(flags)] = json.loads(result.output)
+    assert runs[False]["path_length"] > 1.0 and runs[True]["path_length"] > 1.0  # both move
+    assert runs[True]["path_length"] != runs[False]["path_length"]  # on another plant

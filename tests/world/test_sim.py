@@ -189,3 +189,12 @@ def test_the_dynamic_base_stops_at_a_wall_and_needs_inertias():
     assert s.pose[0] <= 10.0 - 0.35 + 1e-9 and np.all(s.velocity == 0)
     with pytest.raises(ValueError, match="no base inertias"):
         Simulator(parse_world(BOX), robot=RobotSpec.jackal(), dynamics=True)
+
+
+def test_the_robot_description_carries_the_upper_body():
+    body = RobotSpec.dav().upper_body()
+    assert body.n == 20 and body.tree.joints[:2] == ("torso_roll", "torso_pitch")
+    # torso 8 + 12, arms 2 x 9.3, neck and eye tilt 4.1 kg (the data file)
+    assert sum(k.mass for k in body.links) == pytest.approx(42.7)
+    with pytest.raises(ValueError, match="'jackal' has no arms"):
+        RobotSpec.jackal().upper_body()

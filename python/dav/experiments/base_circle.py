@@ -12,8 +12,9 @@ without the correction of eq. 2.58. Run (d) needs a plant whose joint rates can 
 distribution of eq. 2.7 (in the rolling-without-slip plant they never do, and eq. 2.58 has
 nothing to act on): the wheels roll on viscous tyres of ``TYRE`` N s/m (about the cornering
 stiffness of a hard caster tyre, 5 kN/rad, at 1 m/s), integrated at 0.1 ms. Its gain
-``K_PERP`` stays below the sampled loop's bound 2 I_s / T = 6.3 N m s/rad (10 ms, I_s =
-0.0313): at 20 the loop diverges.
+``K_PERP`` was chosen on other unsynchronised angles (``bench/base_circle_gain.py``, a tuning
+split), below the sampled loop's bound 2 I_s / T = 6.3 N m s/rad (10 ms, I_s = 0.0313): at 20
+the loop diverges.
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ SETTLE = 5.0  # s: errors are counted after it
 NOISE = 0.05  # rad/s of encoder noise in run (c)
 UNSYNCED = (0.9, -1.2, 2.0, -0.4)  # rad: the casters' angles at the start of run (d)
 TYRE = 5000.0  # N s/m: the compliant plant of run (d)
-K_PERP = 4.0  # N m s/rad: eq. 2.58's gain in run (d)
+K_PERP = 6.0  # N m s/rad: eq. 2.58's gain in run (d), chosen by bench/base_circle_gain.py
 TRANSIENT = 3.0  # s: the length of run (d)
 CONVERGED = 0.01  # the off-distribution share of q' below which run (d) counts as converged
 
