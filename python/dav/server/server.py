@@ -1,0 +1,396 @@
+"""The device server of thesis 2.6.2 (Fig. 2.21): a main thread on a well-known UDP port, a
+client stub (a thread) per client, and the devices' own daemon threads, meeting only in the
+devices' latest-value buffers.
+
+Any number of clients may read a device; one at a time may write it ("if no conflict
+exists"). A client that has been silent for ``timeout`` seconds is dropped and its devices
+released. Bound beyond loopback, the server requires a shared secret: every datagram then
+carries an HMAC-SHA256 tag and a sequence number inside a replay window.
+"""
+
+from __future__ import annotations
+
+import queue
+import socket
+import threading
+import time
+from collections import Counter
+
+from dav.server.devices import Device
+from dav.server.protocol import (
+    MAX_PAYLOAD,
+    Access,
+    Code,
+    Header,
+    Mode,
+    ProtocolError,
+    Reader,
+    ReplayWindow,
+    Type,
+    Writer,
+    is_loopback,
+    now_ns,
+    pack,
+    unpack,
+)
+
+
+def data_records(devices: list[Device]) -> list[bytes]:
+    """The DATA record of each device that has data: name, update, stamp, time, array."""
+    out = []
+    for d in devices:
+        snap = d.data.read()
+        if snap is not None:
+            w = Writer().str(d.name).u32(snap.update).u64(snap.stamp).f64(snap.time)
+            out.append(w.array(snap.value).done())
+    return out
+
+
+def data_packets(records: list[bytes]) -> list[bytes]:
+    """DATA payloads holding the records, as few as fit in :data:`MAX_PAYLOAD` each."""
+    packets, batch, size = [], [], 1
+    for r in records:
+        if len(r) + 1 > MAX_PAYLOAD:
+            raise ProtocolError(f"a device's record of {len(r)} bytes exceeds a datagram")
+        if batch and (size + len(r) > MAX_PAYLOAD or len(batch) == 255):
+            packets.append(bytes([len(batch)]) + b"".join(batch))
+            batch, size = [], 1
+        batch.append(r)
+        size += len(r)
+    if batch:
+        packets.append(bytes([len(batch)]) + b"".join(batch))
+    return packets
+
+
+class ClientStub:
+    """One client's thread: answers its requests and pushes its data."""
+
+    def __init__(
+        self, server: DeviceServer, client: int, address, name: str, mode: Mode, rate: float
+    ):
+        self.server, self.id, self.address, self.name = server, client, address, name
+        self.mode, self.rate = mode, rate
+        self.reading: dict[str, Device] = {}
+        self.sent: dict[str, int] = {}  # update last pushed per device (NEW mode)
+        self.inbox: queue.SimpleQueue = queue.SimpleQueue()
+        self.heard = time.monotonic()
+        self.seq = 0
+        self.window = ReplayWindow()
+        self.alive = True
+        self._thread = threading.Thread(target=self._run, name=f"client-{client}", daemon=True)
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def send(self, kind: Type, payload: bytes = b"") -> None:
+        self.seq += 1
+        self.server.send(Header(kind, self.id, self.seq, now_ns()), payload, self.address)
+
+    def reply_ok(self, request: Header) -> None:
+        self.send(Type.OK, Writer().u32(request.seq).done())
+
+    def error(self, request: Header, e: ProtocolError) -> None:
+        self.send(Type.ERROR, Writer().u32(request.seq).u16(e.code).str(str(e)[:255]).done())
+
+    def push(self, devices: list[Device]) -> None:
+        for p in data_packets(data_records(devices)):
+            self.send(Type.DATA, p)
+
+    def schedule(self, mode: Mode, rate: float) -> None:
+        """Sets how this client gets its data; the next push is a period away (ALL), at the
+        next update (NEW) or never (PULL)."""
+        self.mode, self.rate = mode, rate
+        self.last_push = time.monotonic()
+        self.due = self.last_push + 1.0 / rate if mode == Mode.ALL else float("inf")
+
+    def updated(self) -> None:
+        """A device this client reads has new data (called from the device's thread)."""
+        if self.mode == Mode.NEW:
+            self.inbox.put(None)
+
+    def _run(self) -> None:
+        self.schedule(self.mode, self.rate)
+        while self.alive:
+            wait = min(max(0.0, self.due - time.monotonic()), 0.25)
+            try:
+                item = self.inbox.get(timeout=wait)
+            except queue.Empty:
+                item = ()
+            now = time.monotonic()
+            if item:
+                header, payload = item
+                self.heard = now
+                try:
+                    self.server.request(self, header, payload)
+                except ProtocolError as e:
+                    self.server.count("errors")
+                    self.error(header, e)
+            elif item is None and self.due == float("inf"):
+                self.due = max(now, self.last_push + 1.0 / self.rate)
+            if now - self.heard > self.server.timeout:
+                self.server.count("timeouts")
+                self.server.drop(self)
+                return
+            if now >= self.due:
+                self._push_due(now)
+
+    def _push_due(self, now: float) -> None:
+        if self.mode == Mode.ALL:
+            self.push(list(self.reading.values()))
+            self.due += 1.0 / self.rate
+            if self.due < now:  # fell behind: start afresh rather than burst
+                self.due = now + 1.0 / self.rate
+        else:
+            self.push([d for d in self.reading.values() if self._newer(d)])
+            self.last_push, self.due = now, float("inf")
+
+    def _newer(self, d: Device) -> bool:
+        snap = d.data.read()
+        if snap is None or snap.update <= self.sent.get(d.name, 0):
+            return False
+        self.sent[d.name] = snap.update
+        return True
+
+
+class DeviceServer:
+    """Serves ``devices`` on ``bind`` (host, port; port 0 picks a free one, see
+    :attr:`address`). ``period`` is the default push period (thesis: 100 ms)."""
+
+    def __init__(
+        self,
+        devices: list[Device],
+        *,
+        bind: tuple[str, int] = ("127.0.0.1", 6665),
+        secret: bytes | None = None,
+        period: float = 0.1,
+        timeout: float = 5.0,
+        max_clients: int = 256,
+        name: str = "dav",
+    ):
+        if not is_loopback(bind[0]) and not secret:
+            raise ValueError(
+                f"serving on {bind[0]} (beyond loopback) requires a shared secret (--secret)"
+            )
+        names = [d.name for d in devices]
+        if len(set(names)) != len(names):
+            raise ValueError(f"device names must differ: {names}")
+        self.devices = {d.name: d for d in devices}
+        self.secret, self.period, self.timeout, self.name = secret, period, timeout, name
+        self.max_clients = max_clients
+        self.clients: dict[int, ClientStub] = {}
+        self.writers: dict[str, int] = {}  # device -> the client holding it for write
+        self.stats: Counter = Counter()
+        self._lock = threading.Lock()
+        self._next_id = 1
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 22)
+        self.sock.bind(bind)
+        self.sock.settimeout(0.2)
+        self.address = self.sock.getsockname()
+        self._running = threading.Event()
+        self._thread: threading.Thread | None = None
+        for d in devices:
+            d.on_update = self._updated
+
+    # -- life -----------------------------------------------------------------------------
+
+    def start(self) -> DeviceServer:
+        """Starts the devices' threads and the main thread; returns self."""
+        for d in self.devices.values():
+            d.start()
+        self._running.set()
+        self._thread = threading.Thread(target=self._serve, name="server-main", daemon=True)
+        self._thread.start()
+        return self
+
+    def stop(self) -> None:
+        self._running.clear()
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+        for stub in list(self.clients.values()):
+            self.drop(stub)
+        for d in self.devices.values():
+            d.stop()
+        self.sock.close()
+
+    def __enter__(self) -> DeviceServer:
+        return self.start()
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+
+    def count(self, what: str) -> None:
+        with self._lock:
+            self.stats[what] += 1
+
+    def send(self, header: Header, payload: bytes, address) -> None:
+        try:
+            self.sock.sendto(pack(header, payload, self.secret), address)
+            self.count("sent")
+        except OSError:
+            self.count("send_failures")
+
+    # -- the main thread ------------------------------------------------------------------
+
+    def _serve(self) -> None:
+        while self._running.is_set():
+            try:
+                datagram, address = self.sock.recvfrom(65535)
+            except TimeoutError:
+                continue
+            except OSError:
+                return
+            self.count("received")
+            self.receive(datagram, address)
+
+    def receive(self, datagram: bytes, address) -> None:
+        """Routes a datagram to its client's stub; answers HELLO; refuses the rest."""
+        try:
+            header, payload = unpack(datagram, self.secret)
+        except ProtocolError as e:
+            self.count("unauthenticated" if e.code == Code.UNAUTHENTICATED else "malformed")
+            return  # dropped: an answer to a forgery or to noise helps no one
+        if header.type == Type.HELLO:
+            self._hello(header, payload, address)
+            return
+        stub = self.clients.get(header.client)
+        if stub is None or stub.address != address:
+            self.count("unknown_client")
+            e = ProtocolError(f"client {header.client} is not connected: say HELLO first")
+            e.code = Code.UNKNOWN_CLIENT
+            reply = Writer().u32(header.seq).u16(e.code).str(str(e)).done()
+            self.send(Header(Type.ERROR, header.client, 0, now_ns()), reply, address)
+            return
+        if self.secret and not stub.window.accept(header.seq, header.stamp):
+            self.count("replayed")
+            return
+        stub.inbox.put((header, payload))
+
+    def _hello(self, header: Header, payload: bytes, address) -> None:
+        try:
+            r = Reader(payload)
+            name, mode, rate = r.str(), Mode(r.u8()), r.f32()
+            r.end()
+            if not 0.1 <= rate <= 1000:
+                raise ProtocolError(f"rate must be within 0.1..1000 Hz, got {rate}")
+        except (ProtocolError, ValueError) as e:
+            self.count("malformed")
+            reply = Writer().u32(header.seq).u16(Code.MALFORMED).str(f"HELLO: {e}"[:255]).done()
+            self.send(Header(Type.ERROR, 0, 0, now_ns()), reply, address)
+            return
+        with self._lock:
+            if len(self.clients) >= self.max_clients:
+                full = True
+            else:
+                full, client = False, self._next_id
+                self._next_id += 1
+                stub = ClientStub(self, client, address, name, mode, rate)
+                self.clients[client] = stub
+                if self.secret:
+                    stub.window.accept(header.seq, header.stamp)
+        if full:
+            text = f"server full: {self.max_clients} clients"
+            reply = Writer().u32(header.seq).u16(Code.BUSY).str(text).done()
+            self.send(Header(Type.ERROR, 0, 0, now_ns()), reply, address)
+            return
+        stub.start()
+        stub.send(
+            Type.WELCOME,
+            Writer().u32(header.seq).u32(client).f32(self.period).f32(self.timeout)
+            .str(self.name).done(),
+        )  # fmt: skip
+        self.count("clients")
+
+    # -- the stubs' requests ----------------------------------------------------------------
+
+    def device(self, name: str) -> Device:
+        d = self.devices.get(name)
+        if d is None:
+            raise ProtocolError(f"no device {name!r} (LIST names them)", Code.UNKNOWN_DEVICE)
+        return d
+
+    def request(self, stub: ClientStub, header: Header, payload: bytes) -> None:
+        """Carries out one request of ``stub``'s client (in the stub's thread)."""
+        r = Reader(payload)
+        kind = header.type
+        if kind == Type.COMMAND:
+            d = self.device(r.str())
+            value = r.array()
+            r.end()
+            if self.writers.get(d.name) != stub.id:
+                raise ProtocolError(f"open {d.name!r} for write before commanding it", Code.NOT_OPEN)
+            d.submit(value, 0.0)
+            self.count("commands")
+            stub.reply_ok(header)
+        elif kind == Type.READ:
+            r.end()
+            stub.push(list(stub.reading.values()))
+        elif kind == Type.PING:
+            stub.send(Type.PONG, payload)
+        elif kind == Type.OPEN:
+            d, access = self.device(r.str()), r.u8()
+            r.end()
+            self._open(stub, d, access)
+            stub.reply_ok(header)
+        elif kind == Type.CLOSE:
+            d = self.device(r.str())
+            r.end()
+            self._close(stub, d)
+            stub.reply_ok(header)
+        elif kind == Type.LIST:
+            r.end()
+            w = Writer().u32(header.seq).u16(len(self.devices))
+            for d in self.devices.values():
+                w.str(d.name).str(d.driver).u8(d.access).f32(d.rate).str(d.fields[:255])
+                w.str(d.command_fields[:255])
+            stub.send(Type.DEVICES, w.done())
+        elif kind == Type.SUBSCRIBE:
+            mode, rate = r.u8(), r.f32()
+            r.end()
+            if mode not in Mode._value2member_map_ or not 0.1 <= rate <= 1000:
+                raise ProtocolError(f"SUBSCRIBE: mode {mode} (0-2), rate {rate} (0.1-1000 Hz)")
+            stub.schedule(Mode(mode), rate)
+            stub.reply_ok(header)
+        elif kind == Type.BYE:
+            stub.reply_ok(header)
+            self.drop(stub)
+        else:
+            raise ProtocolError(f"message type {kind} is not a request", Code.UNKNOWN_TYPE)
+
+    def _open(self, stub: ClientStub, d: Device, access: int) -> None:
+        if access not in (1, 2, 3):
+            raise ProtocolError(f"access must be 1 (read), 2 (write) or 3 (both), got {access}")
+        if access & Access.WRITE:
+            if not d.access & Access.WRITE:
+                raise ProtocolError(f"device {d.name!r} is read-only", Code.BAD_COMMAND)
+            with self._lock:
+                holder = self.writers.get(d.name)
+                if holder is not None and holder != stub.id:
+                    raise ProtocolError(
+                        f"device {d.name!r} is open for write by client {holder}", Code.BUSY
+                    )
+                self.writers[d.name] = stub.id
+        if access & Access.READ:
+            stub.reading[d.name] = d
+
+    def _close(self, stub: ClientStub, d: Device) -> None:
+        if d.name not in stub.reading and self.writers.get(d.name) != stub.id:
+            raise ProtocolError(f"device {d.name!r} is not open", Code.NOT_OPEN)
+        stub.reading.pop(d.name, None)
+        with self._lock:
+            if self.writers.get(d.name) == stub.id:
+                del self.writers[d.name]
+
+    def drop(self, stub: ClientStub) -> None:
+        """Forgets a client: its stub ends, its write locks are released."""
+        stub.alive = False
+        with self._lock:
+            self.clients.pop(stub.id, None)
+            for name in [n for n, c in self.writers.items() if c == stub.id]:
+                del self.writers[name]
+
+    def _updated(self, device: Device) -> None:
+        for stub in list(self.clients.values()):
+            if device.name in stub.reading:
+                stub.updated()
+
