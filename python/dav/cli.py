@@ -304,9 +304,17 @@ def navigate(
     dynamics: Annotated[
         bool, typer.Option("--dynamics", help="Drive the base through its dynamic model.")
     ] = False,
+    server: Annotated[
+        str | None,
+        typer.Option(help="HOST:PORT of a device server (dav serve) to drive instead."),
+    ] = None,
+    secret: Annotated[
+        str | None, typer.Option(envvar="DAV_SECRET", help="The device server's shared secret.")
+    ] = None,
 ) -> None:
     """Drives a saved brain in a world; reports success, collisions, time, path length and
-    minimum clearance."""
+    minimum clearance. With --server the robot is the device server's (lock-stepped: the
+    same figures as in-process for the server's seed)."""
     import json
 
     from dav.nav import presets
@@ -327,7 +335,7 @@ def navigate(
         raise typer.BadParameter(_reason(e), param_hint="--brain") from None
     target = _goal(w, goal)
     planner = None if target is None else presets.planner(w)
-    sim = _simulator(w, seed, dynamics)
+    sim = _simulator(w, seed, dynamics) if server is None else _remote(server, secret, w)
     result = drive(sim, b, seconds=60 * minutes, goal=target, planner=planner)
     figures = result.summary()
     if as_json:
@@ -369,6 +377,13 @@ def teach(
     open_page: Annotated[
         bool, typer.Option("--open", help="Open the page in the default web browser.")
     ] = False,
+    server: Annotated[
+        str | None,
+        typer.Option("--server", help="HOST:PORT of a device server (dav serve) to teach."),
+    ] = None,
+    secret: Annotated[
+        str | None, typer.Option(envvar="DAV_SECRET", help="The device server's shared secret.")
+    ] = None,
 ) -> None:
     """Teach the robot in the browser: serves the teaching UI (Ctrl-C saves and stops)."""
     import socket
@@ -378,6 +393,7 @@ def teach(
     from dav.teach.server import AUTOSAVE, serve
     from dav.teach.session import Session
 
+    robot = None if server is None else _remote(server, secret, _world(world))
     _world(world)
     with socket.socket() as probe:
         probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as uvicorn does
@@ -389,7 +405,9 @@ def teach(
                 param_hint="--port",
             ) from None
     try:
-        session = Session(world, brain=brain, folder=folder, teacher=teacher, new=new, seed=seed)
+        session = Session(
+            world, brain=brain, folder=folder, teacher=teacher, new=new, seed=seed, sim=robot
+        )
     except BrainFileError as e:
         raise typer.BadParameter(str(e), param_hint="--brain") from None
     if token is None and not is_loopback(host):
@@ -409,6 +427,99 @@ def teach(
         threading.Timer(1.0, webbrowser.open, [url]).start()
     serve(session, host=host, port=port, token=token, seconds=seconds)
     typer.echo(f"saved {session.save_to}: {session.brain.samples} samples learned")
+
+
+@app.command()
+def serve(
+    config: Annotated[
+        str, typer.Option(help="A built-in configuration (dav, navigation) or a TOML file.")
+    ] = "dav",
+    world: Annotated[str | None, typer.Option(help="The world to simulate.")] = None,
+    bind: Annotated[
+        str | None, typer.Option(help="HOST:PORT; anything but loopback needs --secret.")
+    ] = None,
+    lockstep: Annotated[
+        bool,
+        typer.Option("--lockstep", help="The world advances only when a client steps its clock."),
+    ] = False,
+    seed: Annotated[int | None, typer.Option(help="Seed of the simulator.")] = None,
+    dynamics: Annotated[
+        bool, typer.Option("--dynamics", help="Drive the base through its dynamic model.")
+    ] = False,
+    secret: Annotated[
+        str | None,
+        typer.Option(envvar="DAV_SECRET", help="Shared secret: every datagram is then signed."),
+    ] = None,
+    seconds: Annotated[
+        float | None, typer.Option(help="Stop after this many seconds (scripts, CI).")
+    ] = None,
+) -> None:
+    """Serves the simulated robot's devices over UDP (thesis 2.6; docs/server.md)."""
+    import time
+
+    from dav.server.system import ConfigError, System, read_config
+
+    try:
+        cfg = read_config(config)
+    except ConfigError as e:
+        raise typer.BadParameter(str(e), param_hint="--config") from None
+    world_cfg = cfg.setdefault("world", {})
+    if world is not None:
+        world_cfg["name"] = _world(world).name
+    world_cfg.update({"lockstep": lockstep or world_cfg.get("lockstep", False)})
+    world_cfg.update({"dynamics": dynamics or world_cfg.get("dynamics", False)})
+    if seed is not None:
+        world_cfg["seed"] = seed
+    if bind is not None:
+        cfg.setdefault("server", {})["bind"] = bind
+    try:
+        system = System(cfg, secret=secret.encode() if secret else None, source=config)
+    except (ConfigError, ValueError) as e:
+        raise typer.BadParameter(str(e), param_hint="--config") from None
+    except OSError as e:
+        raise typer.BadParameter(_reason(e), param_hint="--bind") from None
+    host, port = system.address
+    pace = "lock-stepped" if system.robot.lockstep else "in real time"
+    typer.echo(f"Dav's device server on {host}:{port}: {system.robot.world.name}, {pace}")
+    for d in system.server.devices.values():
+        typer.echo(f"  {d.name:13s} {d.driver:10s} {d.rate:6.1f} Hz  {d.fields[:60]}")
+    with system:
+        try:
+            time.sleep(seconds) if seconds is not None else _wait_for_interrupt()
+        except KeyboardInterrupt:
+            pass
+    stats = system.server.stats
+    typer.echo(
+        f"served {stats['clients']} clients: {stats['received']} datagrams in, "
+        f"{stats['sent']} out, {stats['malformed'] + stats['unauthenticated']} refused"
+    )
+
+
+def _wait_for_interrupt() -> None:
+    """Blocks until Ctrl-C."""
+    import threading
+
+    threading.Event().wait()
+
+
+def _address(text: str, hint: str) -> tuple[str, int]:
+    host, sep, port = text.rpartition(":")
+    if not sep or not port.isdigit():
+        raise typer.BadParameter(f"expected HOST:PORT, got {text!r}", param_hint=hint)
+    return host or "127.0.0.1", int(port)
+
+
+def _remote(address: str, secret: str | None, world):
+    """A RemoteSimulator of the device server at HOST:PORT."""
+    from dav.server import Client, Mode
+    from dav.server.remote import RemoteSimulator
+
+    where = _address(address, "--server")
+    key = secret.encode() if secret else None
+    try:
+        return RemoteSimulator(Client(where, mode=Mode.PULL, secret=key), world)
+    except (TimeoutError, ValueError, OSError) as e:
+        raise typer.BadParameter(_reason(e), param_hint="--server") from None
 
 
 @app.command()

@@ -91,6 +91,7 @@ class Device:
         self.stepped = False  # True: sample only when poked (a lock-stepped world's tick)
         self.overruns = 0
         self.samples = self.acted = 0  # samples taken and commands carried out so far
+        self.errors, self.last_error = 0, ""
         self._wake = threading.Condition()
         self._stopped = self._poked = False
         self._thread: threading.Thread | None = None
@@ -151,6 +152,8 @@ class Device:
             self._wake.wait_for(lambda: self.samples >= count, timeout)
 
     def start(self) -> None:
+        """Starts the daemon thread, which takes a first sample at once."""
+        self._poked = True
         self._thread = threading.Thread(target=self._run, name=f"device-{self.name}", daemon=True)
         self._thread.start()
 
@@ -160,6 +163,16 @@ class Device:
             self._wake.notify_all()
         if self._thread is not None:
             self._thread.join(timeout=2.0)
+
+    def _guarded(self, call, *args):
+        """A driver's failure is counted and kept (``errors``, ``last_error``), never the end
+        of its thread."""
+        try:
+            return call(*args)
+        except Exception as e:  # any driver fault: reported, not fatal
+            self.errors += 1
+            self.last_error = f"{type(e).__name__}: {e}"
+            return None
 
     def _count(self, counter: str, value: int) -> None:
         with self._wake:
@@ -185,11 +198,11 @@ class Device:
             latest = self.command.read()
             if latest is not None and latest.update > done:
                 done = latest.update
-                self.act(latest.value)
+                self._guarded(self.act, latest.value)
                 self._count("acted", done)
             now = time.monotonic()
             if poked or (not self.stepped and now >= due):
-                out = self.sample()
+                out = self._guarded(self.sample)
                 if out is not None:
                     self.data.write(*out)
                     self.on_update(self)

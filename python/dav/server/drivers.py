@@ -49,9 +49,9 @@ class Laser(WorldDevice):
 
 
 class Base(WorldDevice):
-    """The omnidirectional base: commanded by body velocity (v, omega); reports odometry.
-    Without a command for ``hold`` seconds a real-time base stops (a vanished writer must not
-    leave the robot running)."""
+    """The omnidirectional base: commanded by body velocity (v, omega), which the base limits
+    as the simulator does in-process; reports odometry. Without a command for ``hold``
+    seconds a real-time base stops (a vanished writer must not leave the robot running)."""
 
     driver = "base"
     fields = (
@@ -67,17 +67,6 @@ class Base(WorldDevice):
         super().__init__(name, robot=robot, rate=rate, **o)
         self.hold = hold
 
-    def check(self, command: np.ndarray) -> np.ndarray:
-        command = super().check(command)
-        lim = self.robot.spec.limits
-        if abs(command[0]) > lim.v_max + 1e-9 or abs(command[1]) > lim.omega_max + 1e-9:
-            raise ProtocolError(
-                f"device {self.name!r}: command {command.tolist()} beyond the limits "
-                f"|v| <= {lim.v_max} m/s, |omega| <= {lim.omega_max} rad/s",
-                Code.BAD_COMMAND,
-            )
-        return command
-
     def act(self, command: np.ndarray) -> None:
         self.robot.command(command)
 
@@ -92,8 +81,9 @@ class Base(WorldDevice):
 
 
 class Clock(Device):
-    """The world's clock: reports (time, ticks); lock-stepped, a command [dt] advances the
-    world by dt seconds and the data reports it once every device has sampled the new state."""
+    """The world's clock: reports (time, ticks). Lock-stepped, a command (dt, tick) advances
+    the world by dt seconds if it is at ``tick`` (so that a repeated command is harmless), and
+    the data reports the new tick once every device has sampled the new state."""
 
     driver = "clock"
     fields = "time (s, simulated), ticks"
@@ -102,7 +92,8 @@ class Clock(Device):
         super().__init__(name, rate=rate, **options)
         self.robot = robot
         if robot.lockstep:
-            self.command_fields, self.command_shape = "dt (s): advance the world", (1,)
+            self.command_fields = "dt (s), tick: advance the world by dt from that tick"
+            self.command_shape = (2,)
 
     def check(self, command: np.ndarray) -> np.ndarray:
         command = super().check(command)
@@ -111,6 +102,8 @@ class Clock(Device):
         return command
 
     def act(self, command: np.ndarray) -> None:
+        if int(command[1]) != self.robot.ticks:
+            return  # a repeat of a step already taken
         self.robot.advance(float(command[0]))
         self.data.write(*self.sample())
         self.on_update(self)
@@ -121,13 +114,31 @@ class Clock(Device):
 
 class Truth(WorldDevice):
     """What only a simulator knows, for evaluation: the true pose, whether the last step
-    ended in contact, the steps in contact so far and the clearance (m)."""
+    ended in contact, the steps in contact so far and the clearance (m). A command puts the
+    robot at a pose, as Stage's simulation interface does (the clock restarts at 0, as the
+    simulator's reset does)."""
 
     driver = "truth"
     fields = "pose x y yaw (m, rad), collision (0/1), collisions, clearance (m)"
+    command_fields = "x y yaw (m, rad): put the robot there"
+    command_shape = (3,)
 
     def __init__(self, name: str, *, robot: SimulatedRobot, rate: float = 10.0, **options):
         super().__init__(name, robot=robot, rate=rate, **options)
+        robot.actuators.remove(self)  # a move is no actuator a tick should wait for
+
+    def check(self, command: np.ndarray) -> np.ndarray:
+        command = super().check(command)
+        if self.robot.sim.blocked(command):
+            raise ProtocolError(
+                f"device {self.name!r}: the footprint at {command.round(3).tolist()} touches "
+                "a wall, an obstacle or a person",
+                Code.BAD_COMMAND,
+            )
+        return command
+
+    def act(self, command: np.ndarray) -> None:
+        self.robot.reset(command)
 
     def sample(self):
         last, robot = self.robot.last, self.robot

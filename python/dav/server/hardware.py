@@ -82,6 +82,16 @@ class SimulatedRobot:
             for d, n in zip(self.sensors, counts, strict=True):
                 d.wait_sampled(n + 1)
 
+    def reset(self, pose) -> None:
+        """Puts the robot at ``pose`` (as the simulator's reset; raises WorldError where the
+        footprint would touch something)."""
+        with self._lock:
+            self.last = self.sim.reset(pose)
+            self.scan_time = self.last.time
+            self._command = np.zeros(2)
+        for d in {*self.sensors, *self.scanners}:  # a new state to sample (not waited for)
+            d.poke()
+
     def clearance(self) -> float:
         with self._lock:
             return self.sim.clearance()

@@ -125,6 +125,9 @@ class ClientStub:
                 except ProtocolError as e:
                     self.server.count("errors")
                     self.error(header, e)
+                except Exception as e:  # a fault of ours: answered and counted, never fatal
+                    self.server.count("faults")
+                    self.error(header, ProtocolError(f"{type(e).__name__}: {e}"))
             elif item is None and self.due == float("inf"):
                 self.due = max(now, self.last_push + 1.0 / self.rate)
             if now - self.heard > self.server.timeout:

@@ -32,17 +32,26 @@ class ConfigError(ValueError):
     """A configuration that cannot be served; the message names the file and the entry."""
 
 
-def default_config() -> dict:
-    return tomllib.loads(files("dav.server").joinpath("data", "dav.toml").read_text())
+BUILT_IN = ("dav", "navigation")  # the configurations in dav/server/data
 
 
-def read_config(path: Path | None) -> dict:
-    if path is None:
-        return default_config()
+def default_config(name: str = "dav") -> dict:
+    """A built-in configuration: "dav" (every device) or "navigation" (no CAN side)."""
+    if name not in BUILT_IN:
+        raise ConfigError(f"no built-in configuration {name!r}: {', '.join(BUILT_IN)}")
+    return tomllib.loads(files("dav.server").joinpath("data", f"{name}.toml").read_text())
+
+
+def read_config(name_or_path: str) -> dict:
+    """A built-in configuration by name, or a TOML file."""
+    if name_or_path in BUILT_IN:
+        return default_config(name_or_path)
     try:
-        return tomllib.loads(Path(path).read_text())
+        return tomllib.loads(Path(name_or_path).read_text())
     except tomllib.TOMLDecodeError as e:
-        raise ConfigError(f"{path}: {e}") from None
+        raise ConfigError(f"{name_or_path}: {e}") from None
+    except OSError as e:
+        raise ConfigError(f"{name_or_path}: {e.strerror}") from None
 
 
 def address(text: str, where: str) -> tuple[str, int]:
@@ -116,6 +125,7 @@ class System:
             secret=secret,
             period=float(server_cfg.get("period", 0.1)),
             timeout=float(server_cfg.get("timeout", 5.0)),
+            name=f"dav: {self.robot.world.name}",
         )
 
     @property

@@ -55,6 +55,9 @@ class Session:
         Whether the scripted teacher starts switched on.
     clock : callable
         Wall-clock seconds (``time.monotonic``): how long a click holds its action.
+    sim : Simulator-like or None
+        The robot to teach; default a simulator of ``world`` with ``seed``. A
+        :class:`~dav.server.remote.RemoteSimulator` teaches one behind a device server.
     """
 
     def __init__(
@@ -68,6 +71,7 @@ class Session:
         new: bool = False,
         seed: int = 0,
         clock: Callable[[], float] = time.monotonic,
+        sim=None,
     ):
         self.clock = clock
         self.world = load_world(world)
@@ -82,7 +86,7 @@ class Session:
             Brain.load(brain) if brain is not None else Brain.for_teaching(loop is not None)
         )
         self.save_to = Path(save_to or brain or _free_name(default))
-        self.sim = Simulator(self.world, seed=seed)
+        self.sim = sim if sim is not None else Simulator(self.world, seed=seed)
         self._loop = loop
         self.oracle = Oracle()
         self.teacher_on = teacher
