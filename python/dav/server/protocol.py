@@ -137,6 +137,8 @@ def pack(header: Header, payload: bytes, secret: bytes | None = None) -> bytes:
 
 def unpack(datagram: bytes, secret: bytes | None = None) -> tuple[Header, bytes]:
     """(header, payload) of a datagram; with a ``secret`` its tag must be right."""
+    if len(datagram) > MAX_DATAGRAM:
+        raise ProtocolError(f"datagram of {len(datagram)} bytes exceeds {MAX_DATAGRAM}", Code.TOO_LARGE)
     if len(datagram) < HEADER.size:
         raise ProtocolError(f"datagram of {len(datagram)} bytes is shorter than a header")
     magic, version, kind, flags, client, seq, stamp, length = HEADER.unpack_from(datagram)

@@ -75,6 +75,7 @@ class ClientStub:
         self.inbox: queue.SimpleQueue = queue.SimpleQueue()
         self.heard = time.monotonic()
         self.seq = 0
+        self.hello = 0  # the sequence number of the HELLO that made this client
         self.window = ReplayWindow()
         self.alive = True
         self._thread = threading.Thread(target=self._run, name=f"client-{client}", daemon=True)
@@ -254,22 +255,29 @@ class DeviceServer:
             self.count("unauthenticated" if e.code == Code.UNAUTHENTICATED else "malformed")
             return  # dropped: an answer to a forgery or to noise helps no one
         if header.type == Type.HELLO:
+            self.count("hellos")
             self._hello(header, payload, address)
             return
         stub = self.clients.get(header.client)
         if stub is None or stub.address != address:
             self.count("unknown_client")
-            e = ProtocolError(f"client {header.client} is not connected: say HELLO first")
-            e.code = Code.UNKNOWN_CLIENT
-            reply = Writer().u32(header.seq).u16(e.code).str(str(e)).done()
-            self.send(Header(Type.ERROR, header.client, 0, now_ns()), reply, address)
+            text = f"client {header.client} is not connected: say HELLO first"
+            self._refuse(address, header.seq, Code.UNKNOWN_CLIENT, text)
             return
         if self.secret and not stub.window.accept(header.seq, header.stamp):
             self.count("replayed")
             return
+        self.count("routed")
         stub.inbox.put((header, payload))
 
+    def _refuse(self, address, seq: int, code: Code, text: str) -> None:
+        """An ERROR to whoever sent a datagram that no client stub takes."""
+        reply = Writer().u32(seq).u16(code).str(text[:255]).done()
+        self.send(Header(Type.ERROR, 0, 0, now_ns()), reply, address)
+
     def _hello(self, header: Header, payload: bytes, address) -> None:
+        """A new client, or the same WELCOME again for a HELLO repeated (its WELCOME was
+        lost). A new HELLO from an address that has a client replaces that client."""
         try:
             r = Reader(payload)
             name, mode, rate = r.str(), Mode(r.u8()), r.f32()
@@ -277,32 +285,34 @@ class DeviceServer:
             if not 0.1 <= rate <= 1000:
                 raise ProtocolError(f"rate must be within 0.1..1000 Hz, got {rate}")
         except (ProtocolError, ValueError) as e:
-            self.count("malformed")
-            reply = Writer().u32(header.seq).u16(Code.MALFORMED).str(f"HELLO: {e}"[:255]).done()
-            self.send(Header(Type.ERROR, 0, 0, now_ns()), reply, address)
+            self.count("errors")
+            self._refuse(address, header.seq, Code.MALFORMED, f"HELLO: {e}")
             return
+        old = next((c for c in list(self.clients.values()) if c.address == address), None)
+        if old is not None and old.hello == header.seq:
+            self._welcome(old)
+            return
+        if old is not None:
+            self.drop(old)
         with self._lock:
-            if len(self.clients) >= self.max_clients:
-                full = True
-            else:
-                full, client = False, self._next_id
-                self._next_id += 1
+            full = len(self.clients) >= self.max_clients
+            if not full:
+                client, self._next_id = self._next_id, self._next_id + 1
                 stub = ClientStub(self, client, address, name, mode, rate)
+                stub.hello = header.seq
                 self.clients[client] = stub
                 if self.secret:
                     stub.window.accept(header.seq, header.stamp)
         if full:
-            text = f"server full: {self.max_clients} clients"
-            reply = Writer().u32(header.seq).u16(Code.BUSY).str(text).done()
-            self.send(Header(Type.ERROR, 0, 0, now_ns()), reply, address)
+            self._refuse(address, header.seq, Code.BUSY, f"server full: {self.max_clients} clients")
             return
         stub.start()
-        stub.send(
-            Type.WELCOME,
-            Writer().u32(header.seq).u32(client).f32(self.period).f32(self.timeout)
-            .str(self.name).done(),
-        )  # fmt: skip
+        self._welcome(stub)
         self.count("clients")
+
+    def _welcome(self, stub: ClientStub) -> None:
+        w = Writer().u32(stub.hello).u32(stub.id).f32(self.period).f32(self.timeout)
+        stub.send(Type.WELCOME, w.str(self.name).done())
 
     # -- the stubs' requests ----------------------------------------------------------------
 

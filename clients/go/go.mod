@@ -1,0 +1,3 @@
+module dav.example/client
+
+go 1.21
