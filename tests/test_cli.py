@@ -295,3 +295,46 @@ def test_navigate_drives_the_dynamic_base_with_dynamics(tmp_path):
         runs[bool(flags)] = json.loads(result.output)
     assert runs[False]["path_length"] > 1.0 and runs[True]["path_length"] > 1.0  # both move
     assert runs[True]["path_length"] != runs[False]["path_length"]  # on another plant
+
+
+def test_navigate_through_a_lockstepped_server_gives_the_in_process_figures(tmp_path):
+    from dav.server.system import System, default_config
+
+    brain = tmp_path / "brain.dav"
+    taught = runner.invoke(
+        app, ["train", "--world", "msu-floor2", "--out", str(brain), "--minutes", "0.3"]
+    )
+    assert taught.exit_code == 0, taught.output
+    args = ["navigate", "--world", "msu-floor2", "--brain", str(brain), "--goal", "corner1"]
+    args += ["--minutes", "0.3", "--json", "--seed", "5"]
+    local = runner.invoke(app, args)
+    cfg = default_config("navigation")
+    cfg["server"]["bind"] = "127.0.0.1:0"
+    cfg["world"] |= {"lockstep": True, "seed": 5}
+    with System(cfg) as system:
+        host, port = system.address
+        remote = runner.invoke(app, [*args, "--server", f"{host}:{port}"])
+    assert local.exit_code == 0 and remote.exit_code == 0, remote.output
+    assert json.loads(remote.output) == json.loads(local.output)
+    assert json.loads(local.output)["path_length"] > 3.0
+
+
+def test_serve_lists_its_devices_and_refuses_bad_configurations(tmp_path):
+    result = runner.invoke(
+        app, ["serve", "--config", "navigation", "--bind", "127.0.0.1:0", "--seconds", "0.3"]
+    )
+    assert result.exit_code == 0, result.output
+    assert "msu-floor2, in real time" in result.output and "ranges[361]" in result.output
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[[device]]\nname = "x"\ndriver = "sonar"\n')
+    cases = [
+        (["serve", "--config", str(bad)], "unknown driver 'sonar'"),
+        (["serve", "--config", "nowhere.toml"], "No such file"),
+        (["serve", "--config", "navigation", "--bind", "0.0.0.0:0"], "requires a shared secret"),
+        (["navigate", "--world", "msu-floor2", "--brain", "b", "--wander", "--server", "x"],
+         "expected HOST:PORT"),  # fmt: skip
+    ]
+    for args, named in cases:
+        out = runner.invoke(app, args)
+        lines = [line for line in out.output.splitlines() if line.strip()]
+        assert out.exit_code == 2 and len(lines) == 1 and named in lines[0], (args, out.output)

@@ -324,6 +324,8 @@ def navigate(
 
     if (goal is None) == (not wander):
         raise typer.BadParameter("give exactly one of --goal G and --wander")
+    if server is not None:
+        _address(server, "--server")
     if not minutes > 0:
         raise typer.BadParameter(
             f"must be a positive number of minutes, got {minutes}", param_hint="--minutes"

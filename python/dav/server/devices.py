@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dav.server.protocol import Access, Code, ProtocolError, now_ns
+from dav.server.protocol import Access, Code, ProtocolError, Writer, now_ns
 
 
 @dataclass(frozen=True)
@@ -92,6 +92,7 @@ class Device:
         self.overruns = 0
         self.samples = self.acted = 0  # samples taken and commands carried out so far
         self.errors, self.last_error = 0, ""
+        self._record: tuple[Snapshot | None, bytes] = (None, b"")
         self._wake = threading.Condition()
         self._stopped = self._poked = False
         self._thread: threading.Thread | None = None
@@ -126,6 +127,18 @@ class Device:
         if not np.isfinite(command).all():
             raise ProtocolError(f"device {self.name!r}: command is not finite", Code.BAD_COMMAND)
         return command
+
+    def record(self) -> bytes | None:
+        """The DATA record of the latest snapshot (name, update, stamp, time, array), encoded
+        once and shared by every client; None before the first sample."""
+        snap = self.data.read()
+        if snap is None:
+            return None
+        cached = self._record
+        if cached[0] is not snap:
+            w = Writer().str(self.name).u32(snap.update).u64(snap.stamp).f64(snap.time)
+            cached = self._record = (snap, w.array(snap.value).done())
+        return cached[1]
 
     def submit(self, command: np.ndarray, time_s: float) -> None:
         """Puts a checked command in the command buffer and wakes the device's thread."""

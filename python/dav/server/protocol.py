@@ -281,6 +281,41 @@ class Reader:
             raise ProtocolError(f"{len(self.b) - self.at} stray bytes after the payload")
 
 
+# The fields of each request's payload, in order (Reader methods); PING carries any bytes.
+REQUESTS = {
+    Type.HELLO: ("str", "u8", "f32"),  # client name, mode, rate (Hz)
+    Type.BYE: (),
+    Type.LIST: (),
+    Type.OPEN: ("str", "u8"),  # device, access
+    Type.CLOSE: ("str",),  # device
+    Type.COMMAND: ("str", "array"),  # device, value
+    Type.SUBSCRIBE: ("u8", "f32"),  # mode, rate (Hz)
+    Type.READ: (),
+}
+
+
+def parse_request(kind: int, payload: bytes) -> tuple:
+    """The fields of a request's payload (see :data:`REQUESTS`), each checked: a mode or an
+    access out of range, a rate outside 0.1-1000 Hz, a short or overlong payload is refused."""
+    if kind == Type.PING:
+        return (payload,)
+    if kind not in REQUESTS:
+        raise ProtocolError(f"message type {kind} is not a request", Code.UNKNOWN_TYPE)
+    r = Reader(payload)
+    fields = tuple(getattr(r, f)() for f in REQUESTS[kind])
+    r.end()
+    if kind in (Type.HELLO, Type.SUBSCRIBE):
+        mode, rate = fields[-2:]
+        if mode not in Mode._value2member_map_:
+            raise ProtocolError(f"mode must be 0 (all), 1 (new) or 2 (pull), got {mode}")
+        if not 0.1 <= rate <= 1000:
+            raise ProtocolError(f"rate must be within 0.1..1000 Hz, got {rate}")
+        fields = (*fields[:-2], Mode(mode), rate)
+    if kind == Type.OPEN and fields[1] not in (1, 2, 3):
+        raise ProtocolError(f"access must be 1 (read), 2 (write) or 3 (both), got {fields[1]}")
+    return fields
+
+
 class ReplayWindow:
     """Refuses a replayed datagram (RFC 4303's sliding window over sequence numbers): a
     sequence number already seen, or more than ``size`` behind the newest, is a replay; so is a

@@ -10,6 +10,8 @@ carries an HMAC-SHA256 tag and a sequence number inside a replay window.
 
 from __future__ import annotations
 
+import itertools
+import math
 import queue
 import socket
 import threading
@@ -24,26 +26,20 @@ from dav.server.protocol import (
     Header,
     Mode,
     ProtocolError,
-    Reader,
     ReplayWindow,
     Type,
     Writer,
     is_loopback,
     now_ns,
     pack,
+    parse_request,
     unpack,
 )
 
 
 def data_records(devices: list[Device]) -> list[bytes]:
-    """The DATA record of each device that has data: name, update, stamp, time, array."""
-    out = []
-    for d in devices:
-        snap = d.data.read()
-        if snap is not None:
-            w = Writer().str(d.name).u32(snap.update).u64(snap.stamp).f64(snap.time)
-            out.append(w.array(snap.value).done())
-    return out
+    """The DATA record of each device that has data."""
+    return [r for r in (d.record() for d in devices) if r is not None]
 
 
 def data_packets(records: list[bytes]) -> list[bytes]:
@@ -71,10 +67,10 @@ class ClientStub:
         self.server, self.id, self.address, self.name = server, client, address, name
         self.mode, self.rate = mode, rate
         self.reading: dict[str, Device] = {}
-        self.sent: dict[str, int] = {}  # update last pushed per device (NEW mode)
+        self.sent: dict[str, tuple[int, float]] = {}  # NEW mode: (update, when) per device
         self.inbox: queue.SimpleQueue = queue.SimpleQueue()
         self.heard = time.monotonic()
-        self.seq = 0
+        self._seq = itertools.count(1)  # shared by this stub and the publisher: next() is atomic
         self.hello = 0  # the sequence number of the HELLO that made this client
         self.window = ReplayWindow()
         self.alive = True
@@ -84,8 +80,8 @@ class ClientStub:
         self._thread.start()
 
     def send(self, kind: Type, payload: bytes = b"") -> None:
-        self.seq += 1
-        self.server.send(Header(kind, self.id, self.seq, now_ns()), payload, self.address)
+        header = Header(kind, self.id, next(self._seq), now_ns())
+        self.server.send(header, payload, self.address)
 
     def reply_ok(self, request: Header) -> None:
         self.send(Type.OK, Writer().u32(request.seq).done())
@@ -98,16 +94,10 @@ class ClientStub:
             self.send(Type.DATA, p)
 
     def schedule(self, mode: Mode, rate: float) -> None:
-        """Sets how this client gets its data; the next push is a period away (ALL), at the
-        next update (NEW) or never (PULL)."""
+        """Sets how this client gets its data: everything every period (ALL), each device's
+        update as it comes (NEW), or only on READ (PULL)."""
         self.mode, self.rate = mode, rate
-        self.last_push = time.monotonic()
-        self.due = self.last_push + 1.0 / rate if mode == Mode.ALL else float("inf")
-
-    def updated(self) -> None:
-        """A device this client reads has new data (called from the device's thread)."""
-        if self.mode == Mode.NEW:
-            self.inbox.put(None)
+        self.due = time.monotonic() + 1.0 / rate if mode == Mode.ALL else float("inf")
 
     def _run(self) -> None:
         self.schedule(self.mode, self.rate)
@@ -116,44 +106,42 @@ class ClientStub:
             try:
                 item = self.inbox.get(timeout=wait)
             except queue.Empty:
-                item = ()
+                item = None
             now = time.monotonic()
-            if item:
-                header, payload = item
+            if isinstance(item, tuple):
                 self.heard = now
-                try:
-                    self.server.request(self, header, payload)
-                except ProtocolError as e:
-                    self.server.count("errors")
-                    self.error(header, e)
-                except Exception as e:  # a fault of ours: answered and counted, never fatal
-                    self.server.count("faults")
-                    self.error(header, ProtocolError(f"{type(e).__name__}: {e}"))
-            elif item is None and self.due == float("inf"):
-                self.due = max(now, self.last_push + 1.0 / self.rate)
+                self._answer(*item)
             if now - self.heard > self.server.timeout:
                 self.server.count("timeouts")
                 self.server.drop(self)
                 return
             if now >= self.due:
-                self._push_due(now)
+                self.push(list(self.reading.values()))
+                self.due += 1.0 / self.rate
+                if self.due < now:  # fell behind: start afresh rather than burst
+                    self.due = now + 1.0 / self.rate
 
-    def _push_due(self, now: float) -> None:
-        if self.mode == Mode.ALL:
-            self.push(list(self.reading.values()))
-            self.due += 1.0 / self.rate
-            if self.due < now:  # fell behind: start afresh rather than burst
-                self.due = now + 1.0 / self.rate
-        else:
-            self.push([d for d in self.reading.values() if self._newer(d)])
-            self.last_push, self.due = now, float("inf")
+    def _answer(self, header: Header, payload: bytes) -> None:
+        try:
+            self.server.request(self, header, payload)
+        except ProtocolError as e:
+            self.server.count("errors")
+            self.error(header, e)
+        except Exception as e:  # a fault of ours: answered and counted, never fatal
+            self.server.count("faults")
+            self.error(header, ProtocolError(f"{type(e).__name__}: {e}"))
 
-    def _newer(self, d: Device) -> bool:
+    def push_new(self, d: Device, now: float) -> None:
+        """NEW mode (called by the server's publisher): a device's update goes out at once,
+        unless this client had one of that device within the last 3/4 of its period
+        (1/rate); then it is skipped: a faster device reaches the client at its rate, each
+        update fresh, none delayed."""
         snap = d.data.read()
-        if snap is None or snap.update <= self.sent.get(d.name, 0):
-            return False
-        self.sent[d.name] = snap.update
-        return True
+        last_update, last_time = self.sent.get(d.name, (0, -math.inf))
+        if snap is None or snap.update <= last_update or now - last_time < 0.75 / self.rate:
+            return
+        self.sent[d.name] = (snap.update, now)
+        self.push([d])
 
 
 class DeviceServer:
@@ -193,6 +181,7 @@ class DeviceServer:
         self.address = self.sock.getsockname()
         self._running = threading.Event()
         self._thread: threading.Thread | None = None
+        self._updates: queue.SimpleQueue = queue.SimpleQueue()
         for d in devices:
             d.on_update = self._updated
 
@@ -205,12 +194,15 @@ class DeviceServer:
         self._running.set()
         self._thread = threading.Thread(target=self._serve, name="server-main", daemon=True)
         self._thread.start()
+        self._publisher = threading.Thread(target=self._publish, name="publisher", daemon=True)
+        self._publisher.start()
         return self
 
     def stop(self) -> None:
         self._running.clear()
         if self._thread is not None:
             self._thread.join(timeout=2.0)
+            self._publisher.join(timeout=2.0)
         for stub in list(self.clients.values()):
             self.drop(stub)
         for d in self.devices.values():
@@ -279,12 +271,8 @@ class DeviceServer:
         """A new client, or the same WELCOME again for a HELLO repeated (its WELCOME was
         lost). A new HELLO from an address that has a client replaces that client."""
         try:
-            r = Reader(payload)
-            name, mode, rate = r.str(), Mode(r.u8()), r.f32()
-            r.end()
-            if not 0.1 <= rate <= 1000:
-                raise ProtocolError(f"rate must be within 0.1..1000 Hz, got {rate}")
-        except (ProtocolError, ValueError) as e:
+            name, mode, rate = parse_request(Type.HELLO, payload)
+        except ProtocolError as e:
             self.count("errors")
             self._refuse(address, header.seq, Code.MALFORMED, f"HELLO: {e}")
             return
@@ -324,55 +312,38 @@ class DeviceServer:
 
     def request(self, stub: ClientStub, header: Header, payload: bytes) -> None:
         """Carries out one request of ``stub``'s client (in the stub's thread)."""
-        r = Reader(payload)
-        kind = header.type
+        kind, fields = header.type, parse_request(header.type, payload)
         if kind == Type.COMMAND:
-            d = self.device(r.str())
-            value = r.array()
-            r.end()
+            d, value = self.device(fields[0]), fields[1]
             if self.writers.get(d.name) != stub.id:
                 raise ProtocolError(f"open {d.name!r} for write before commanding it", Code.NOT_OPEN)
             d.submit(value, 0.0)
             self.count("commands")
             stub.reply_ok(header)
         elif kind == Type.READ:
-            r.end()
             stub.push(list(stub.reading.values()))
         elif kind == Type.PING:
             stub.send(Type.PONG, payload)
         elif kind == Type.OPEN:
-            d, access = self.device(r.str()), r.u8()
-            r.end()
-            self._open(stub, d, access)
+            self._open(stub, self.device(fields[0]), fields[1])
             stub.reply_ok(header)
         elif kind == Type.CLOSE:
-            d = self.device(r.str())
-            r.end()
-            self._close(stub, d)
+            self._close(stub, self.device(fields[0]))
             stub.reply_ok(header)
         elif kind == Type.LIST:
-            r.end()
             w = Writer().u32(header.seq).u16(len(self.devices))
             for d in self.devices.values():
                 w.str(d.name).str(d.driver).u8(d.access).f32(d.rate).str(d.fields[:255])
                 w.str(d.command_fields[:255])
             stub.send(Type.DEVICES, w.done())
         elif kind == Type.SUBSCRIBE:
-            mode, rate = r.u8(), r.f32()
-            r.end()
-            if mode not in Mode._value2member_map_ or not 0.1 <= rate <= 1000:
-                raise ProtocolError(f"SUBSCRIBE: mode {mode} (0-2), rate {rate} (0.1-1000 Hz)")
-            stub.schedule(Mode(mode), rate)
+            stub.schedule(*fields)
             stub.reply_ok(header)
         elif kind == Type.BYE:
             stub.reply_ok(header)
             self.drop(stub)
-        else:
-            raise ProtocolError(f"message type {kind} is not a request", Code.UNKNOWN_TYPE)
 
     def _open(self, stub: ClientStub, d: Device, access: int) -> None:
-        if access not in (1, 2, 3):
-            raise ProtocolError(f"access must be 1 (read), 2 (write) or 3 (both), got {access}")
         if access & Access.WRITE:
             if not d.access & Access.WRITE:
                 raise ProtocolError(f"device {d.name!r} is read-only", Code.BAD_COMMAND)
@@ -403,7 +374,20 @@ class DeviceServer:
                 del self.writers[name]
 
     def _updated(self, device: Device) -> None:
-        for stub in list(self.clients.values()):
-            if device.name in stub.reading:
-                stub.updated()
+        """A device has new data (called from its thread): over to the publisher."""
+        self._updates.put(device)
+
+    def _publish(self) -> None:
+        """The publisher: sends each update to the NEW-mode clients that read the device.
+        One thread sending to every client, rather than each client's stub woken in turn:
+        in CPython the hand-offs of the lock between 50 woken threads cost milliseconds."""
+        while self._running.is_set():
+            try:
+                device = self._updates.get(timeout=0.2)
+            except queue.Empty:
+                continue
+            now = time.monotonic()
+            for stub in list(self.clients.values()):
+                if stub.mode == Mode.NEW and device.name in stub.reading:
+                    stub.push_new(device, now)
 
