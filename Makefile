@@ -68,7 +68,7 @@ lint: $(DEV)
 	$(VENV)/bin/lint-imports
 
 bench: $(DEV)
-	$(PY) -m pip install --quiet "river>=0.21" "ir-sim>=2" "scikit-image>=0.22"
+	$(PY) -m pip install --quiet "river>=0.21" "ir-sim>=2" "scikit-image>=0.22" "atheris>=2.3"
 	$(PY) bench/ihdr_cross.py
 	$(PY) bench/ccipca.py
 	$(PY) bench/ihdr_scaling.py
@@ -78,6 +78,8 @@ bench: $(DEV)
 	$(PY) bench/base_circle_gain.py
 	$(PY) bench/navigator.py
 	$(PY) bench/teach.py
+	$(PY) bench/server.py
+	$(PY) bench/fuzz_protocol.py
 	$(PY) bench/attention_levers.py
 	$(PY) bench/navigate_levers.py
 	$(PY) bench/wall_following_settings.py

@@ -331,8 +331,10 @@ def test_serve_lists_its_devices_and_refuses_bad_configurations(tmp_path):
         (["serve", "--config", str(bad)], "unknown driver 'sonar'"),
         (["serve", "--config", "nowhere.toml"], "No such file"),
         (["serve", "--config", "navigation", "--bind", "0.0.0.0:0"], "requires a shared secret"),
-        (["navigate", "--world", "msu-floor2", "--brain", "b", "--wander", "--server", "x"],
-         "expected HOST:PORT"),  # fmt: skip
+        (
+            ["navigate", "--world", "msu-floor2", "--brain", "b", "--wander", "--server", "x"],
+            "expected HOST:PORT",
+        ),  # fmt: skip
     ]
     for args, named in cases:
         out = runner.invoke(app, args)

@@ -311,6 +311,10 @@ def navigate(
     secret: Annotated[
         str | None, typer.Option(envvar="DAV_SECRET", help="The device server's shared secret.")
     ] = None,
+    view: Annotated[
+        int | None,
+        typer.Option(help="Show the run live in Foxglove on this port (ws://127.0.0.1:PORT)."),
+    ] = None,
 ) -> None:
     """Drives a saved brain in a world; reports success, collisions, time, path length and
     minimum clearance. With --server the robot is the device server's (lock-stepped: the
@@ -338,7 +342,13 @@ def navigate(
     target = _goal(w, goal)
     planner = None if target is None else presets.planner(w)
     sim = _simulator(w, seed, dynamics) if server is None else _remote(server, secret, w)
-    result = drive(sim, b, seconds=60 * minutes, goal=target, planner=planner)
+    live = None if view is None else _live_view(view, w)
+    try:
+        result = drive(sim, b, seconds=60 * minutes, goal=target, planner=planner,
+                       on_cycle=None if live is None else _show(live, sim, planner))  # fmt: skip
+    finally:
+        if live is not None:
+            live.close()
     figures = result.summary()
     if as_json:
         typer.echo(json.dumps(figures))
@@ -497,11 +507,80 @@ def serve(
     )
 
 
+@app.command()
+def view(
+    server: Annotated[str, typer.Option(help="HOST:PORT of the device server (dav serve).")] = (
+        "127.0.0.1:6665"
+    ),
+    port: Annotated[int, typer.Option(help="Port of the Foxglove WebSocket (loopback).")] = 8765,
+    secret: Annotated[
+        str | None, typer.Option(envvar="DAV_SECRET", help="The device server's shared secret.")
+    ] = None,
+    seconds: Annotated[
+        float | None, typer.Option(help="Stop after this many seconds (scripts, CI).")
+    ] = None,
+) -> None:
+    """Shows a device server's robot live in Foxglove (ws://127.0.0.1:PORT): laser, pose,
+    world, joints."""
+    from dav.server import Client, Mode
+    from dav.server.liveview import LiveView, relay
+    from dav.world.load import load_world
+
+    where = _address(server, "--server")
+    try:
+        client = Client(where, mode=Mode.NEW, rate=20, secret=secret.encode() if secret else None)
+    except (TimeoutError, OSError) as e:
+        raise typer.BadParameter(_reason(e), param_hint="--server") from None
+    served = client.server_name.partition(": ")[2]
+    world = load_world(served) if served else None
+    try:
+        live = LiveView(port=port)
+    except (OSError, RuntimeError) as e:
+        client.bye()
+        raise typer.BadParameter(_reason(e), param_hint="--port") from None
+    typer.echo(f"Foxglove: open ws://127.0.0.1:{live.port} (the robot of {served or server})")
+    try:
+        n = relay(client, live, world, seconds=seconds)
+    except KeyboardInterrupt:
+        n = 0
+    finally:
+        live.close()
+        client.bye()
+    typer.echo(f"relayed {n} messages")
+
+
 def _wait_for_interrupt() -> None:
     """Blocks until Ctrl-C."""
     import threading
 
     threading.Event().wait()
+
+
+def _live_view(port: int, world):
+    from dav.server.liveview import LiveView
+
+    try:
+        live = LiveView(port=port)
+    except (OSError, RuntimeError) as e:
+        raise typer.BadParameter(_reason(e), param_hint="--view") from None
+    live.world(world.segments())
+    typer.echo(f"Foxglove: open ws://127.0.0.1:{live.port}", err=True)
+    return live
+
+
+def _show(live, sim, planner):
+    """An on_cycle callback showing each cycle's scan, pose and planned path."""
+    bearings = sim.laser.bearings
+    angles = (bearings[0], bearings[-1])
+
+    def show(cycle) -> None:
+        r = cycle.result
+        live.scan(r.time, r.scan, angles)
+        live.pose(r.time, r.pose)
+        if planner is not None:
+            live.path(r.time, planner.path(r.pose))
+
+    return show
 
 
 def _address(text: str, hint: str) -> tuple[str, int]:

@@ -84,9 +84,7 @@ def test_an_acu_holds_its_joints_where_plain_pd_must():
     # a finger's motor damps more than critically (B > 2 w J: Kd = 0), so its slow pole
     # Kp / B, 2 rad/s, leaves exp(-8) of the step after 4 s
     assert plant.q[plant.index["right_index"]] == pytest.approx(1.0, abs=1e-3)
-    assert plant.kp[plant.index["right_index"]] == pytest.approx(
-        plant.loose_inertia * BANDWIDTH**2
-    )
+    assert plant.kp[plant.index["right_index"]] == pytest.approx(plant.loose_inertia * BANDWIDTH**2)
     for a in acus:
         a.port.close()
 

@@ -35,7 +35,7 @@ def datagrams(rng: np.random.Generator, fuzzer: dict):
             payload = rng.bytes(int(rng.integers(0, 64)))
             t = int(rng.integers(0, 20))
             t = Type.LIST if t == Type.BYE else t  # a BYE would end the fuzzing client
-            yield pack(Header(t, fuzzer['id'], seq, now_ns()), payload)
+            yield pack(Header(t, fuzzer["id"], seq, now_ns()), payload)
         elif kind == 4 and rng.random() < 0.02:
             yield rng.bytes(MAX_DATAGRAM + int(rng.integers(1, 5000)))
         else:
@@ -47,7 +47,7 @@ def datagrams(rng: np.random.Generator, fuzzer: dict):
                 p = p[: rng.integers(len(p) + 1)]
             else:
                 p += rng.bytes(int(rng.integers(1, 8)))
-            yield pack(Header(t, fuzzer['id'], seq, now_ns()), bytes(p))
+            yield pack(Header(t, fuzzer["id"], seq, now_ns()), bytes(p))
 
 
 def test_100k_bad_datagrams_neither_crash_nor_stall_the_server(serve):

@@ -44,7 +44,12 @@ def test_round_trip_of_header_strings_numbers_and_arrays():
     assert (h.type, h.client, h.seq, h.stamp) == (Type.DATA, 1, 2, 3)
     r = Reader(p)
     assert (r.str(), r.u8(), r.u16(), r.u32(), r.u64(), r.f64()) == (
-        "laser", 3, 65535, 2**32 - 1, 2**63, 0.1
+        "laser",
+        3,
+        65535,
+        2**32 - 1,
+        2**63,
+        0.1,
     )
     np.testing.assert_array_equal(r.array(), a)
     np.testing.assert_array_equal(r.array(), [-3, 7])

@@ -129,6 +129,55 @@ def test_recording_and_replay_give_the_same_tree(session, tmp_path):
     assert 0 < partial.samples < session.brain.samples
 
 
+def test_a_recording_holds_foxglove_laser_scans_and_poses(tmp_path):
+    from mcap.reader import make_reader
+    from mcap_protobuf.decoder import DecoderFactory
+
+    rec = recording.Recorder(tmp_path / "r.mcap", angles=(-1.5, 1.5))
+    ranges = np.array([1.0, 0.1 + 0.2, 30.0])  # 0.30000000000000004: kept exactly
+    rec.sample(2.5, ranges, (0.3, 0.0), 0.1, (0.2, 0.1), "person", pose=(1.0, 2.0, np.pi / 2))
+    rec.close()
+    with open(tmp_path / "r.mcap", "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        by_topic = {c.topic: (s, m) for s, c, _, m in reader.iter_decoded_messages(
+            topics=[recording.SCAN, recording.TF])}  # fmt: skip
+    schema, scan = by_topic[recording.SCAN]
+    assert schema.name == "foxglove.LaserScan" and schema.encoding == "protobuf"
+    assert list(scan.ranges) == ranges.tolist() and scan.frame_id == "base_link"
+    assert (scan.start_angle, scan.end_angle) == (-1.5, 1.5)
+    assert (scan.timestamp.seconds, scan.timestamp.nanos) == (2, 500_000_000)
+    schema, tf = by_topic[recording.TF]
+    assert schema.name == "foxglove.FrameTransform"
+    assert (tf.translation.x, tf.translation.y) == (1.0, 2.0)
+    assert (tf.rotation.z, tf.rotation.w) == pytest.approx((2**-0.5, 2**-0.5))
+    (event,) = recording.read(tmp_path / "r.mcap")
+    assert event.data["ranges"] == ranges.tolist() and event.data["action"] == [0.2, 0.1]
+
+
+def test_a_recording_of_format_1_still_replays(tmp_path):
+    """Format 1 kept the scan inside the JSON; such files must still teach a brain."""
+    import json
+
+    from mcap.writer import Writer
+
+    path = tmp_path / "old.mcap"
+    scan = np.full(361, 4.0)
+    scan[170:190] = 1.0
+    with open(path, "wb") as f:
+        w = Writer(f)
+        w.start()
+        w.add_metadata("dav", {"world": "msu-floor2", "loop": "0"})
+        sid = w.register_schema(recording.SAMPLE, "jsonschema", b"{}")
+        ch = w.register_channel(recording.SAMPLE, "json", sid)
+        for k in range(5):
+            d = {"t": 0.1 * k, "ranges": scan.tolist(), "velocity": [0.2, 0.0],
+                 "heading": 0.0, "action": [0.1 * k, 0.0], "source": "teacher"}  # fmt: skip
+            w.add_message(ch, k, json.dumps(d).encode(), k)
+        w.finish()
+    brain = recording.replay(path)
+    assert brain.samples == 5
+
+
 def test_sessions_never_overwrite_each_others_recordings(session, tmp_path):
     other = Session("msu-floor2", folder=tmp_path)
     try:

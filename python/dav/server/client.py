@@ -38,7 +38,7 @@ REPLIES = (Type.WELCOME, Type.OK, Type.ERROR, Type.DEVICES)
 
 
 class ServerError(RuntimeError):
-    """The server refused a request; ``code`` is the protocol's :class:`~dav.server.protocol.Code`."""
+    """The server refused a request; ``code`` is a :class:`~dav.server.protocol.Code`."""
 
     def __init__(self, code: int, message: str):
         super().__init__(message)

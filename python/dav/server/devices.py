@@ -204,7 +204,7 @@ class Device:
         while True:
             with self._wake:
                 wait = None if self.stepped else max(0.0, due - time.monotonic())
-                self._wake.wait_for(lambda: self._pending(done), wait)
+                self._wake.wait_for(lambda done=done: self._pending(done), wait)
                 poked, self._poked = self._poked, False
                 if self._stopped:
                     return

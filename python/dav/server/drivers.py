@@ -98,7 +98,8 @@ class Clock(Device):
     def check(self, command: np.ndarray) -> np.ndarray:
         command = super().check(command)
         if not 0 < command[0] <= 10:
-            raise ProtocolError(f"clock: dt must be in (0, 10] s, got {command[0]}", Code.BAD_COMMAND)
+            problem = f"clock: dt must be in (0, 10] s, got {command[0]}"
+            raise ProtocolError(problem, Code.BAD_COMMAND)
         return command
 
     def act(self, command: np.ndarray) -> None:

@@ -138,7 +138,8 @@ def pack(header: Header, payload: bytes, secret: bytes | None = None) -> bytes:
 def unpack(datagram: bytes, secret: bytes | None = None) -> tuple[Header, bytes]:
     """(header, payload) of a datagram; with a ``secret`` its tag must be right."""
     if len(datagram) > MAX_DATAGRAM:
-        raise ProtocolError(f"datagram of {len(datagram)} bytes exceeds {MAX_DATAGRAM}", Code.TOO_LARGE)
+        problem = f"datagram of {len(datagram)} bytes exceeds {MAX_DATAGRAM}"
+        raise ProtocolError(problem, Code.TOO_LARGE)
     if len(datagram) < HEADER.size:
         raise ProtocolError(f"datagram of {len(datagram)} bytes is shorter than a header")
     magic, version, kind, flags, client, seq, stamp, length = HEADER.unpack_from(datagram)
@@ -355,7 +356,8 @@ class CanFrame:
 def pack_frames(frames: list[CanFrame], listen: int = 0) -> bytes:
     """A CAN payload: the bitmask of buses the sender listens to, the count, the frames."""
     if len(frames) > MAX_FRAMES:
-        raise ProtocolError(f"{len(frames)} CAN frames exceed {MAX_FRAMES} a datagram", Code.TOO_LARGE)
+        problem = f"{len(frames)} CAN frames exceed {MAX_FRAMES} a datagram"
+        raise ProtocolError(problem, Code.TOO_LARGE)
     out = [struct.pack("<BB", listen, len(frames))]
     for f in frames:
         if len(f.data) > 8 or f.id >= (1 << (29 if f.extended else 11)):

@@ -316,7 +316,8 @@ class DeviceServer:
         if kind == Type.COMMAND:
             d, value = self.device(fields[0]), fields[1]
             if self.writers.get(d.name) != stub.id:
-                raise ProtocolError(f"open {d.name!r} for write before commanding it", Code.NOT_OPEN)
+                problem = f"open {d.name!r} for write before commanding it"
+                raise ProtocolError(problem, Code.NOT_OPEN)
             d.submit(value, 0.0)
             self.count("commands")
             stub.reply_ok(header)
@@ -390,4 +391,3 @@ class DeviceServer:
             for stub in list(self.clients.values()):
                 if stub.mode == Mode.NEW and device.name in stub.reading:
                     stub.push_new(device, now)
-

@@ -23,8 +23,15 @@ from dav.world.load import load_world
 
 DRIVERS: dict[str, type[Device]] = {
     c.driver: c
-    for c in (drivers.Laser, drivers.Base, drivers.Clock, drivers.Truth, drivers.Camera,
-              drivers.Microphone, JointGroup)  # fmt: skip
+    for c in (
+        drivers.Laser,
+        drivers.Base,
+        drivers.Clock,
+        drivers.Truth,
+        drivers.Camera,
+        drivers.Microphone,
+        JointGroup,
+    )  # fmt: skip
 }
 
 

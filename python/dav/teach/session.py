@@ -94,8 +94,11 @@ class Session:
         stamp = time.strftime("%Y%m%d-%H%M%S")
         # never over another session's recording
         self.recording = _free_name(self.folder / f"session-{stamp}.mcap")
+        bearings = self.sim.laser.bearings
         self.recorder = Recorder(
-            self.recording, {"world": self.world.name, "loop": str(int(loop is not None))}
+            self.recording,
+            {"world": self.world.name, "loop": str(int(loop is not None))},
+            angles=(bearings[0], bearings[-1]),
         )
         self.imposed: tuple[np.ndarray, float] | None = None  # (action, until clock time)
         # the learning over time, one point a simulated second, the last hour of it
@@ -147,7 +150,7 @@ class Session:
             raise ValueError("nothing has been learned yet: a reward has no context to reach")
         self.brain.reward(r)
         c = self.last
-        self.recorder.reward(self.sim.time, r, c.scan, c.velocity, c.heading)
+        self.recorder.reward(self.sim.time, r, c.scan, c.velocity, c.heading, self.last_seen_at)
         self.rewards["good" if r > 0 else "bad"] += 1
 
     def set_teacher(self, on: bool) -> None:
@@ -208,10 +211,13 @@ class Session:
                 imposed = action
             else:
                 self.imposed = None
+        seen_at = self.episode.result.pose.copy()  # where the scan of the context was taken
         c = self.episode.cycle(imposed)
         if c.source in ("person", "teacher"):
-            self.recorder.sample(self.sim.time, c.scan, c.velocity, c.heading, c.action, c.source)
-        self.last = c
+            self.recorder.sample(
+                self.sim.time, c.scan, c.velocity, c.heading, c.action, c.source, seen_at
+            )
+        self.last, self.last_seen_at = c, seen_at
         self._sources.append(c.source)
         if not self.history or self.sim.time >= self.history[-1]["t"] + HISTORY_EVERY - 1e-9:
             self.history.append(self._point())

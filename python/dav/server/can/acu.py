@@ -86,8 +86,8 @@ class BodyPlant:
             qdd = self.plant.acceleration(self.q[t], self.qd[t], self.u[t])
             self.qd[t] += dt * qdd
             loose = self.loose
-            self.qd[loose] += dt * (self.u[loose] - self.loose_damping * self.qd[loose]) / (
-                self.loose_inertia
+            self.qd[loose] += (
+                dt * (self.u[loose] - self.loose_damping * self.qd[loose]) / (self.loose_inertia)
             )
             self.q += dt * self.qd
             stops = (self.q < self.lower) | (self.q > self.upper)

@@ -97,9 +97,7 @@ class Gateway:
                 old = self.listeners.get(peer, (0, 0.0))[0]
                 self.listeners[peer] = (old | mask, time.monotonic())
             for f in frames:
-                message = can.Message(
-                    arbitration_id=f.id, data=f.data, is_extended_id=f.extended
-                )
+                message = can.Message(arbitration_id=f.id, data=f.data, is_extended_id=f.extended)
                 self.ports[f.bus].send(message)
             self.stats["to_can"] += len(frames)
 
