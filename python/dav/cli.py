@@ -495,16 +495,28 @@ def serve(
     typer.echo(f"Dav's device server on {host}:{port}: {system.robot.world.name}, {pace}")
     for d in system.server.devices.values():
         typer.echo(f"  {d.name:13s} {d.driver:10s} {d.rate:6.1f} Hz  {d.fields[:60]}")
+    started = time.monotonic()
     with system:
         try:
             time.sleep(seconds) if seconds is not None else _wait_for_interrupt()
         except KeyboardInterrupt:
             pass
+        buses = [t.summary() for t in system.network.timing] if system.network else []
+    elapsed = time.monotonic() - started
     stats = system.server.stats
     typer.echo(
         f"served {stats['clients']} clients: {stats['received']} datagrams in, "
         f"{stats['sent']} out, {stats['malformed'] + stats['unauthenticated']} refused"
     )
+    if buses:
+        loads = ", ".join(
+            f"can{k} {b['load']:.0%} (frame latency mean {1e6 * b['mean_latency_s']:.0f} us, "
+            f"worst {1e6 * b['worst_latency_s']:.0f} us)"
+            for k, b in enumerate(buses)
+        )
+        typer.echo(f"CAN at 1 Mbit/s, load over the last second: {loads}")
+        periods = system.plant.steps
+        typer.echo(f"ACU servo: {periods} periods of 1 ms in {elapsed:.1f} s of wall time")
 
 
 @app.command()

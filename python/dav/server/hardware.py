@@ -15,13 +15,16 @@ import time
 
 import numpy as np
 
+from dav.server.lifecycle import Worker
 from dav.world.model import World
 from dav.world.robot import RobotSpec
 from dav.world.sim import Simulator, StepResult
 
 
-class SimulatedRobot:
+class SimulatedRobot(Worker):
     """A simulated robot for the devices to read and command (see the module docstring)."""
+
+    thread_name = "world"
 
     def __init__(
         self,
@@ -33,6 +36,7 @@ class SimulatedRobot:
         dynamics: bool = False,
         robot: RobotSpec | None = None,
     ):
+        super().__init__()
         if not step > 0:
             raise ValueError(f"the world's step must be a positive number of seconds, got {step}")
         self.world, self.lockstep, self.step = world, lockstep, step
@@ -44,8 +48,6 @@ class SimulatedRobot:
         self.collisions = 0  # steps that ended in contact
         self._command = np.zeros(2)
         self._lock = threading.Lock()
-        self._stop = threading.Event()
-        self._thread: threading.Thread | None = None
         self.actuators: list = []  # devices whose commands a lock-stepped tick waits for
         self.sensors: list = []  # devices sampled after each lock-stepped tick
         self.scanners: list = []  # devices poked at each new scan of a real-time world
@@ -96,20 +98,14 @@ class SimulatedRobot:
         with self._lock:
             return self.sim.clearance()
 
-    def start(self) -> None:
-        if not self.lockstep:
-            self._thread = threading.Thread(target=self._run, name="world", daemon=True)
-            self._thread.start()
+    def start(self) -> SimulatedRobot:
+        """Starts the world's own thread, in real time (lock-stepped, clients step it)."""
+        return self if self.lockstep else super().start()
 
-    def stop(self) -> None:
-        self._stop.set()
-        if self._thread is not None:
-            self._thread.join(timeout=2.0)
-
-    def _run(self) -> None:
+    def run(self) -> None:
         due = time.monotonic()
         while True:
             due += self.step
-            if self._stop.wait(max(0.0, due - time.monotonic())):
+            if self.stopping.wait(max(0.0, due - time.monotonic())):
                 return
             self.advance(self.step)

@@ -112,6 +112,18 @@ def now_ns() -> int:
     return time.time_ns()
 
 
+def datagrams(sock: socket.socket, running):
+    """(datagram, sender) as they come on ``sock`` (with a timeout set) while ``running``
+    (an Event) is set, or until the socket is closed."""
+    while running.is_set():
+        try:
+            yield sock.recvfrom(65535)
+        except TimeoutError:
+            continue
+        except OSError:
+            return
+
+
 def is_loopback(host: str) -> bool:
     """Whether ``host`` names this machine's loopback (binding beyond it needs a secret)."""
     try:
@@ -166,29 +178,27 @@ class Writer:
     def __init__(self) -> None:
         self.parts: list[bytes] = []
 
-    def u8(self, v: int) -> Writer:
-        self.parts.append(struct.pack("<B", v))
+    def _num(self, fmt: str, v) -> Writer:
+        self.parts.append(struct.pack(fmt, v))
         return self
+
+    def u8(self, v: int) -> Writer:
+        return self._num("<B", v)
 
     def u16(self, v: int) -> Writer:
-        self.parts.append(struct.pack("<H", v))
-        return self
+        return self._num("<H", v)
 
     def u32(self, v: int) -> Writer:
-        self.parts.append(struct.pack("<I", v))
-        return self
+        return self._num("<I", v)
 
     def u64(self, v: int) -> Writer:
-        self.parts.append(struct.pack("<Q", v))
-        return self
+        return self._num("<Q", v)
 
     def f32(self, v: float) -> Writer:
-        self.parts.append(struct.pack("<f", v))
-        return self
+        return self._num("<f", v)
 
     def f64(self, v: float) -> Writer:
-        self.parts.append(struct.pack("<d", v))
-        return self
+        return self._num("<d", v)
 
     def str(self, s: str) -> Writer:
         b = s.encode()

@@ -19,6 +19,7 @@ import time
 from collections import Counter
 
 from dav.server.devices import Device
+from dav.server.lifecycle import Running
 from dav.server.protocol import (
     MAX_PAYLOAD,
     Access,
@@ -29,6 +30,7 @@ from dav.server.protocol import (
     ReplayWindow,
     Type,
     Writer,
+    datagrams,
     is_loopback,
     now_ns,
     pack,
@@ -144,7 +146,7 @@ class ClientStub:
         self.push([d])
 
 
-class DeviceServer:
+class DeviceServer(Running):
     """Serves ``devices`` on ``bind`` (host, port; port 0 picks a free one, see
     :attr:`address`). ``period`` is the default push period (thesis: 100 ms)."""
 
@@ -209,12 +211,6 @@ class DeviceServer:
             d.stop()
         self.sock.close()
 
-    def __enter__(self) -> DeviceServer:
-        return self.start()
-
-    def __exit__(self, *exc) -> None:
-        self.stop()
-
     def count(self, what: str) -> None:
         with self._lock:
             self.stats[what] += 1
@@ -229,13 +225,7 @@ class DeviceServer:
     # -- the main thread ------------------------------------------------------------------
 
     def _serve(self) -> None:
-        while self._running.is_set():
-            try:
-                datagram, address = self.sock.recvfrom(65535)
-            except TimeoutError:
-                continue
-            except OSError:
-                return
+        for datagram, address in datagrams(self.sock, self._running):
             self.count("received")
             self.receive(datagram, address)
 

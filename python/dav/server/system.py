@@ -18,6 +18,7 @@ from dav.server.can.joints import JointGroup
 from dav.server.can.layout import layout
 from dav.server.devices import Device
 from dav.server.hardware import SimulatedRobot
+from dav.server.lifecycle import Running
 from dav.server.server import DeviceServer
 from dav.world.load import load_world
 
@@ -84,7 +85,7 @@ def driver_class(name: str, where: str) -> type[Device]:
     return DRIVERS[name]
 
 
-class System:
+class System(Running):
     """The assembled robot (see the module docstring); ``with System(config):`` runs it."""
 
     def __init__(self, config: dict, *, secret: bytes | None = None, source: str = "config"):
@@ -157,9 +158,3 @@ class System:
             for a in self.acus:
                 a.stop()
             self.gateway.stop()
-
-    def __enter__(self) -> System:
-        return self.start()
-
-    def __exit__(self, *exc) -> None:
-        self.stop()

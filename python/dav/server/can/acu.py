@@ -29,17 +29,21 @@ from dav.body import model
 from dav.body.control import Actuated, gains
 from dav.server.can.bus import CanNetwork
 from dav.server.can.layout import OFF, POSITION, VELOCITY, Acu, layout
+from dav.server.lifecycle import Worker
 
 BANDWIDTH = 20.0  # rad/s, as the joint-control experiment's
 PLACEHOLDER_LOAD = 2e-3  # kg m^2 on each joint outside the dynamic model (assumed)
 WRAP = 2147.483648  # rad: the feedback's position field wraps here
 
 
-class BodyPlant:
+class BodyPlant(Worker):
     """The joints of :func:`dav.body.model.joints`, simulated (see the module docstring);
     ``robot`` (a :class:`~dav.server.hardware.SimulatedRobot`) supplies the wheels."""
 
+    thread_name = "body-1kHz"
+
     def __init__(self, robot=None, *, dt: float = 1e-3):
+        super().__init__()
         self.names = list(model.joints())
         self.index = {n: k for k, n in enumerate(self.names)}
         self.robot, self.dt = robot, dt
@@ -69,8 +73,6 @@ class BodyPlant:
         self.kp, self.kd = kp, kd
         self.acus: list[SimulatedAcu] = []
         self.lock = threading.Lock()
-        self._stop = threading.Event()
-        self._thread: threading.Thread | None = None
 
     def current(self, k: int) -> float:
         """The armature current (A) behind joint k's torque: i = n u / Ka (eqs. 2.19, 2.26)."""
@@ -105,20 +107,11 @@ class BodyPlant:
             self.time += dt
             self.steps += 1
 
-    def start(self) -> None:
-        self._thread = threading.Thread(target=self._run, name="body-1kHz", daemon=True)
-        self._thread.start()
-
-    def stop(self) -> None:
-        self._stop.set()
-        if self._thread is not None:
-            self._thread.join(timeout=2.0)
-
-    def _run(self) -> None:
+    def run(self) -> None:
         """Real time at 1 kHz: each wake-up runs the periods that have fallen due (a thread
         cannot sleep a millisecond exactly; the servo's period stays 1 ms of plant time)."""
         start = time.monotonic()
-        while not self._stop.wait(0.002):
+        while not self.stopping.wait(0.002):
             due = int((time.monotonic() - start) / self.dt)
             for _ in range(min(due - self.steps, 50)):  # behind by > 50 ms: let it slip
                 self.step()
@@ -126,11 +119,13 @@ class BodyPlant:
                 self.steps = due
 
 
-class SimulatedAcu:
+class SimulatedAcu(Worker):
     """One ACU on its bus: holds the last setpoint of each of its joints (mode, position,
     velocity), and in its own thread receives setpoints and sends feedback."""
 
     def __init__(self, acu: Acu, network: CanNetwork, plant: BodyPlant, *, feedback_rate=100.0):
+        super().__init__()
+        self.thread_name = acu.name
         if not 0 < feedback_rate <= 1000:
             raise ValueError(f"ACU feedback rate must be in (0, 1000] Hz, got {feedback_rate}")
         self.acu, self.plant, self.feedback_rate = acu, plant, feedback_rate
@@ -143,8 +138,6 @@ class SimulatedAcu:
         ids = [self.layout.setpoint[j].frame_id for j in acu.joints]
         self.port = network.open(acu.bus, ids)
         self.received = 0
-        self._stop = threading.Event()
-        self._thread: threading.Thread | None = None
         plant.acus.append(self)
 
     def control(self, plant: BodyPlant) -> None:
@@ -177,20 +170,14 @@ class SimulatedAcu:
             )
             self.port.send(can.Message(arbitration_id=m.frame_id, data=data, is_extended_id=False))
 
-    def start(self) -> None:
-        self._thread = threading.Thread(target=self._run, name=self.acu.name, daemon=True)
-        self._thread.start()
-
     def stop(self) -> None:
-        self._stop.set()
-        if self._thread is not None:
-            self._thread.join(timeout=2.0)
+        super().stop()
         self.port.close()
 
-    def _run(self) -> None:
+    def run(self) -> None:
         period = 1.0 / self.feedback_rate
         due = time.monotonic() + period
-        while not self._stop.is_set():
+        while not self.stopping.is_set():
             message = self.port.recv(timeout=max(0.0, due - time.monotonic()))
             if message is not None:
                 self.setpoint(message)

@@ -15,12 +15,14 @@ from collections import Counter
 import can
 
 from dav.server.can.bus import CanNetwork, Port
+from dav.server.lifecycle import Running
 from dav.server.protocol import (
     MAX_FRAMES,
     CanFrame,
     Header,
     ProtocolError,
     Type,
+    datagrams,
     is_loopback,
     now_ns,
     pack,
@@ -30,7 +32,7 @@ from dav.server.protocol import (
 )
 
 
-class Gateway:
+class Gateway(Running):
     def __init__(
         self,
         network: CanNetwork,
@@ -74,13 +76,7 @@ class Gateway:
         self.sock.close()
 
     def _from_udp(self) -> None:
-        while self._running.is_set():
-            try:
-                datagram, peer = self.sock.recvfrom(65535)
-            except TimeoutError:
-                continue
-            except OSError:
-                return
+        for datagram, peer in datagrams(self.sock, self._running):
             try:
                 header, payload = unpack(datagram, self.secret)
                 if header.type != Type.CAN:
