@@ -1,3 +1,3 @@
 module dav.example/client
 
-go 1.21
+go 1.19

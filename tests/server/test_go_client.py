@@ -11,7 +11,10 @@ import pytest
 from dav.server.protocol import Code
 
 GO = Path(__file__).resolve().parents[2] / "clients" / "go"
-pytestmark = pytest.mark.skipif(shutil.which("go") is None, reason="no Go toolchain")
+# CI has Go (.ci/run makes sure); elsewhere, without it, these skip
+pytestmark = pytest.mark.skipif(
+    shutil.which("go") is None and not os.environ.get("CI"), reason="no Go toolchain"
+)
 
 
 @pytest.fixture(scope="module")

@@ -54,3 +54,22 @@ def test_a_remote_simulator_refuses_another_world_and_push_modes(serve):
     with Client(address) as c:
         with pytest.raises(ValueError, match="PULL mode"):
             RemoteSimulator(c, load_world("msu-floor2"))
+
+
+def test_a_teaching_session_teaches_the_servers_robot(serve, tmp_path):
+    from dav.teach.session import Session
+
+    world = load_world("msu-floor2")
+    with Client(serve(lockstep=True).address, mode=Mode.PULL) as c:
+        session = Session("msu-floor2", folder=tmp_path, sim=RemoteSimulator(c, world))
+        try:
+            for _ in range(40):
+                session.cycle()
+            learned, moved = session.brain.samples, session.sim.last.pose[0] - world.start[0]
+            session.reset()
+            back = session.sim.last.pose
+        finally:
+            session.close()
+    assert learned > 0 and moved > 0.5  # the teacher taught, the robot drove
+    np.testing.assert_allclose(back, world.start)
+    assert session.recording.stat().st_size > 1000  # recorded as in-process

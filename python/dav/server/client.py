@@ -1,11 +1,14 @@
 """A Python client of the device server (``docs/protocol.md``).
 
-    >>> from dav.server import Client                     # doctest: +SKIP
-    >>> with Client(("127.0.0.1", 6665)) as robot:        # doctest: +SKIP
-    ...     robot.open("laser")
-    ...     robot.open("base", "w")
-    ...     robot.command("base", [0.3, 0.0])
-    ...     scan = robot.read("laser").value
+    from dav.server import Client
+
+    with Client(("127.0.0.1", 6665)) as robot:  # a running `dav serve`
+        robot.open("laser")
+        robot.open("base", "w")
+        robot.command("base", [0.3, 0.0])
+        scan = robot.wait_for("laser").value
+
+(``docs/server.md`` has the same as a doctest, with a server of its own.)
 
 Requests are retried with a fresh sequence number until answered (UDP may lose them), so a
 request may be carried out twice: every request of the protocol is idempotent for that
