@@ -74,6 +74,7 @@ bench: $(DEV)
 	$(PY) bench/ihdr_scaling.py
 	$(PY) bench/sim.py
 	$(PY) bench/planner.py
+	$(PY) bench/large_map.py
 	$(PY) bench/body.py
 	$(PY) bench/base_circle_gain.py
 	$(PY) bench/navigator.py

@@ -340,3 +340,30 @@ def test_serve_lists_its_devices_and_refuses_bad_configurations(tmp_path):
         out = runner.invoke(app, args)
         lines = [line for line in out.output.splitlines() if line.strip()]
         assert out.exit_code == 2 and len(lines) == 1 and named in lines[0], (args, out.output)
+
+
+def test_navigate_takes_a_start_and_goal_in_a_ros_maps_frame(tmp_path):
+    from dav.nav import presets
+    from tests.world.test_places import corridor_map
+
+    from dav.nav.drive import drive
+    from dav.world import load_world
+    from dav.world.sim import Simulator
+
+    world = corridor_map(tmp_path)
+    brain, taught = tmp_path / "b.dav", presets.avoidance_brain()
+    drive(Simulator(load_world("corridor-obstacles")), taught, seconds=10,
+          teacher=presets.avoidance_teacher())  # fmt: skip
+    taught.save(brain)
+    base = ["navigate", "--world", str(world), "--brain", str(brain), "--minutes", "0.05"]
+    ok = runner.invoke(app, [*base, "--start", "-0.5,6.1,0", "--goal", "3.8,10.3", "--json"])
+    assert ok.exit_code == 0, ok.output
+    for args, named in [
+        (["--start", "0,8,0", "--goal", "3.8,10.3"], "--start: start: (0, 8) is in an occupied"),
+        (["--start", "-0.5,6.1,0", "--goal", "-2,6"], "--goal: goal: (-2, 6) is in an unknown"),
+        (["--start", "-0.5,6.1", "--goal", "3.8,10.3"], "--start: expected X,Y,YAW"),
+        (["--start", "a,b,c", "--goal", "3.8,10.3"], "expected numbers X,Y[,YAW]"),
+    ]:
+        out = runner.invoke(app, [*base, *args])
+        lines = [line for line in out.output.splitlines() if line.strip()]
+        assert out.exit_code == 2 and len(lines) == 1 and named in lines[0], (args, out.output)

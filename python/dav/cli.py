@@ -271,19 +271,38 @@ def _reason(error: Exception) -> str:
     return str(error)
 
 
-def _simulator(world, seed: int, dynamics: bool = False):
+def _place(world, text: str, hint: str):
+    """X,Y[,YAW] in the world's own frame, in the simulator's coordinates."""
+    from dav.world import WorldError
+    from dav.world.places import place
+
+    try:
+        coords = [float(v) for v in text.split(",")]
+        return place(world, coords, hint.lstrip("-"))
+    except ValueError as e:
+        if isinstance(e, WorldError):
+            raise typer.BadParameter(str(e), param_hint=hint) from None
+        problem = f"expected numbers X,Y[,YAW], got {text!r}"
+        raise typer.BadParameter(problem, param_hint=hint) from None
+
+
+def _simulator(world, seed: int, dynamics: bool = False, start=None):
     from dav.world import WorldError
     from dav.world.sim import Simulator
 
     try:
-        return Simulator(world, seed=seed, dynamics=dynamics)
+        return Simulator(world, seed=seed, dynamics=dynamics, start=start)
     except WorldError as e:
-        raise typer.BadParameter(str(e), param_hint="--world") from None
+        hint = "--start" if start is not None else "--world"
+        raise typer.BadParameter(str(e), param_hint=hint) from None
 
 
 def _goal(world, name: str | None):
+    """A goal by name, or as X,Y in the world's own frame (a ROS map's map frame)."""
     if name is None:
         return None
+    if "," in name:
+        return tuple(_place(world, name, "--goal")[:2])
     if name not in world.goals:
         raise typer.BadParameter(
             f"unknown goal {name!r}; {world.name} has {', '.join(world.goals) or 'none'}",
@@ -296,7 +315,14 @@ def _goal(world, name: str | None):
 def navigate(
     world: Annotated[str, typer.Option(help="A built-in world or a world file.")],
     brain: Annotated[Path, typer.Option(help="A brain file (dav train, experiments).")],
-    goal: Annotated[str | None, typer.Option(help="Drive to this goal with the planner.")] = None,
+    goal: Annotated[
+        str | None,
+        typer.Option(help="Drive to this goal with the planner: a name, or X,Y (world's frame)."),
+    ] = None,
+    start: Annotated[
+        str | None,
+        typer.Option(help="Start at X,Y,YAW in the world's frame (a ROS map's map frame)."),
+    ] = None,
     wander: Annotated[bool, typer.Option("--wander", help="Avoid obstacles, no goal.")] = False,
     minutes: Annotated[float, typer.Option(help="Simulated minutes at most.")] = 3.0,
     as_json: Annotated[bool, typer.Option("--json", help="Print the figures as JSON.")] = False,
@@ -341,7 +367,15 @@ def navigate(
         raise typer.BadParameter(_reason(e), param_hint="--brain") from None
     target = _goal(w, goal)
     planner = None if target is None else presets.planner(w)
-    sim = _simulator(w, seed, dynamics) if server is None else _remote(server, secret, w)
+    first = None if start is None else _place(w, start, "--start")
+    if first is not None and len(first) != 3:
+        raise typer.BadParameter("expected X,Y,YAW", param_hint="--start")
+    if server is not None:
+        if first is not None:
+            raise typer.BadParameter("the server's robot starts where it is", param_hint="--start")
+        sim = _remote(server, secret, w)
+    else:
+        sim = _simulator(w, seed, dynamics, first)
     live = None if view is None else _live_view(view, w)
     try:
         result = drive(sim, b, seconds=60 * minutes, goal=target, planner=planner,

@@ -22,6 +22,14 @@ def read_ros_map(path: str | Path) -> tuple[OccupancyGrid, int]:
     """Reads a map_server YAML and its image: p = (255 - v) / 255, or v / 255 with
     ``negate: 1``; solid when p > free_thresh (occupied or unknown). Returns the grid and the
     number of unknown cells."""
+    occupied, unknown, res, origin = ros_map_cells(path)
+    grid = OccupancyGrid(occupied | unknown, res, origin)
+    return grid, int(unknown.sum())
+
+
+def ros_map_cells(path: str | Path) -> tuple[np.ndarray, np.ndarray, float, tuple[float, float]]:
+    """(occupied, unknown, resolution, origin) of a map_server map, the masks with row 0 at
+    the bottom (the image's row 0 is its top)."""
     path = Path(path)
     try:
         meta = yaml.safe_load(path.read_text())
@@ -53,10 +61,8 @@ def read_ros_map(path: str | Path) -> tuple[OccupancyGrid, int]:
         )
     occupied = p > occupied_thresh
     unknown = ~occupied & (p >= free_thresh)
-    solid = occupied | unknown
-    # Image row 0 is the top of the map; grid row 0 is the bottom.
-    grid = OccupancyGrid(solid[::-1].copy(), float(res), (float(origin[0]), float(origin[1])))
-    return grid, int(unknown.sum())
+    origin_xy = (float(origin[0]), float(origin[1]))
+    return occupied[::-1].copy(), unknown[::-1].copy(), float(res), origin_xy
 
 
 def grid_walls(grid: OccupancyGrid) -> list[np.ndarray]:

@@ -100,7 +100,7 @@ class StepResult:
 
 class Simulator:
     """See the module docstring. ``robot`` is the body simulated (default Dav's); ``seed``
-    makes every run reproducible."""
+    makes every run reproducible; ``start`` is the first pose (default: the world's start)."""
 
     def __init__(
         self,
@@ -110,6 +110,7 @@ class Simulator:
         encoder_noise: float = 0.01,
         seed: int | None = None,
         dynamics: bool = False,
+        start=None,
     ):
         self.world = world
         self.robot = robot or RobotSpec.dav()
@@ -124,7 +125,7 @@ class Simulator:
         segs = np.ascontiguousarray(world.segments(unknown=True))
         self.index = _core.SegmentIndexCore(segs, 1.0)
         self.solid = shapely.union_all([shapely.Polygon(o.polygon) for o in world.obstacles])
-        self.reset(seed=seed)
+        self.reset(start, seed=seed)
 
     # -- state --------------------------------------------------------------------------------
 
