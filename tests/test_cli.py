@@ -344,11 +344,10 @@ def test_serve_lists_its_devices_and_refuses_bad_configurations(tmp_path):
 
 def test_navigate_takes_a_start_and_goal_in_a_ros_maps_frame(tmp_path):
     from dav.nav import presets
-    from tests.world.test_places import corridor_map
-
     from dav.nav.drive import drive
     from dav.world import load_world
     from dav.world.sim import Simulator
+    from tests.world.test_places import corridor_map
 
     world = corridor_map(tmp_path)
     brain, taught = tmp_path / "b.dav", presets.avoidance_brain()
