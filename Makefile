@@ -78,6 +78,7 @@ bench: $(DEV)
 	$(PY) bench/body.py
 	$(PY) bench/base_circle_gain.py
 	$(PY) bench/navigator.py
+	$(PY) bench/teacher.py
 	$(PY) bench/teach.py
 	$(PY) bench/server.py
 	$(PY) bench/fuzz_protocol.py

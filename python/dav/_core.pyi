@@ -11,6 +11,18 @@ V8 = tuple[float, float, float, float, float, float, float, float]
 
 def build_info() -> str: ...
 def amnesic_weights(n: int, n1: float, n2: float, b: float, d: float) -> tuple[float, float]: ...
+def arc_clearance(
+    points: F64,
+    v: F64,
+    omega: F64,
+    half_length: float,
+    half_width: float,
+    horizon: float,
+    dt: float,
+    start: tuple[float, float],
+    limits: tuple[float, float],
+    cap: float,
+) -> tuple[F64, F64]: ...
 
 class AmnesicStats:
     def __init__(self, dim: int, n1: float, n2: float, b: float, d: float) -> None: ...

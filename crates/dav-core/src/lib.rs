@@ -1,6 +1,7 @@
 //! dav-core: the numerical kernels of Dav, free of any Python.
 //!
 //! * [`amnesic`]: the amnesic averages of thesis eqs. 3.11-3.13.
+//! * [`arcs`]: the clearance of driving arcs among laser points (the teacher's check).
 //! * [`body`]: kinematics and dynamics of the body and the base (thesis chapter 2).
 //! * [`ccipca`]: candid covariance-free incremental PCA (thesis 3.5.2).
 //! * [`geometry`]: segment index, laser ray casting, footprint collision (the world).
@@ -8,6 +9,7 @@
 //! * [`ihdr`]: incremental hierarchical discriminant regression (thesis 3.5.3, appendix A).
 
 pub mod amnesic;
+pub mod arcs;
 pub mod body;
 pub mod ccipca;
 pub mod geometry;

@@ -6,6 +6,7 @@
 mod body;
 
 use dav_core::amnesic::{Amnesic, AmnesicScatter};
+use dav_core::arcs::ArcCheck;
 use dav_core::ccipca::Ccipca;
 use dav_core::geometry::SegmentIndex;
 use dav_core::ihdr::{IhdrParams, LeafModel, Tree};
@@ -430,6 +431,50 @@ impl IhdrCore {
     }
 }
 
+/// For each command (v[i], omega[i]) among the points (rows x, y; robot frame): the free time
+/// and the least gap (at most `cap`) of driving it (dav_core::arcs).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn arc_clearance<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    v: PyReadonlyArray1<'py, f64>,
+    omega: PyReadonlyArray1<'py, f64>,
+    half_length: f64,
+    half_width: f64,
+    horizon: f64,
+    dt: f64,
+    start: [f64; 2],
+    limits: [f64; 2],
+    cap: f64,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    let check = ArcCheck {
+        half_length,
+        half_width,
+        horizon,
+        dt,
+        start,
+        limits,
+        cap,
+    };
+    check.validate().map_err(err)?;
+    let points = rows::<2>(&points, "points")?;
+    let (v, omega) = (slice1(&v, "v")?, slice1(&omega, "omega")?);
+    if v.len() != omega.len() {
+        return Err(PyValueError::new_err(format!(
+            "v and omega must have one length, got {} and {}",
+            v.len(),
+            omega.len()
+        )));
+    }
+    let (free, least): (Vec<f64>, Vec<f64>) = v
+        .iter()
+        .zip(omega)
+        .map(|(&a, &b)| check.clearance(&points, [a, b]))
+        .unzip();
+    Ok((free.to_pyarray(py), least.to_pyarray(py)))
+}
+
 /// Wall and obstacle segments with a uniform-grid index (laser and collision queries).
 #[pyclass(module = "dav._core")]
 struct SegmentIndexCore {
@@ -639,6 +684,7 @@ impl GridPlannerCore {
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(amnesic_weights, m)?)?;
+    m.add_function(wrap_pyfunction!(arc_clearance, m)?)?;
     m.add_function(wrap_pyfunction!(build_info, m)?)?;
     m.add_class::<AmnesicStats>()?;
     m.add_class::<CcipcaCore>()?;

@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from dav import _core
 from dav.world.robot import RobotSpec
 
 
@@ -54,52 +55,39 @@ def arc_clearance(
     dt: float = 0.1,
     start=(0.0, 0.0),
     limits=(math.inf, math.inf),
+    cap: float = math.inf,
 ) -> tuple[np.ndarray, np.ndarray]:
     """For each command (v, omega) (arrays of one shape, or scalars): the free time of driving
     it for ``horizon`` seconds (until the rectangular footprint would touch a scan point;
-    ``horizon`` if never) and the least distance from the footprint to the points before then.
+    ``horizon`` if never) and the least distance from the footprint to the points before then
+    (at most ``cap``: farther points are not looked at).
 
     The robot starts at the velocity ``start`` = (v0, omega0) and approaches the command under
     the acceleration ``limits`` = (m/s^2, rad/s^2), as the simulated base does; with infinite
-    limits the path is the command's arc.
+    limits the path is the command's arc. Computed in the Rust core (``dav_core::arcs``).
     """
     v, omega = np.broadcast_arrays(
         np.asarray(v, dtype=np.float64), np.asarray(omega, dtype=np.float64)
     )
-    shape = v.shape
-    v, omega = v.ravel(), omega.ravel()
-    if len(points) == 0:
-        return np.full(shape, float(horizon)), np.full(shape, np.inf)
-    n = int(round(horizon / dt))
-    t = np.arange(1, n + 1) * dt  # (T,)
-    v0, w0 = start
-    vt = v0 + np.clip(v[:, None] - v0, -limits[0] * t, limits[0] * t)  # (C, T)
-    wt = w0 + np.clip(omega[:, None] - w0, -limits[1] * t, limits[1] * t)
-    yaw = np.cumsum(wt * dt, axis=1)
-    heading = yaw - 0.5 * wt * dt  # midpoint heading of each interval
-    x = np.cumsum(vt * np.cos(heading) * dt, axis=1)
-    y = np.cumsum(vt * np.sin(heading) * dt, axis=1)
-    zeros = np.zeros((len(v), 1))
-    x, y, yaw = (np.hstack([zeros, a]) for a in (x, y, yaw))
-    times = np.concatenate([[0.0], t])
-    c, s_ = np.cos(yaw)[..., None], np.sin(yaw)[..., None]
-    dx = points[None, None, :, 0] - x[..., None]
-    dy = points[None, None, :, 1] - y[..., None]
-    lx, ly = c * dx + s_ * dy, -s_ * dx + c * dy
-    gap = np.hypot(
-        np.maximum(np.abs(lx) - half_length, 0.0), np.maximum(np.abs(ly) - half_width, 0.0)
-    ).min(axis=2)  # (C, T + 1)
-    touching = gap <= 0.0
-    first = np.where(touching.any(axis=1), touching.argmax(axis=1), len(times))
-    free_time = np.where(
-        first < len(times), times[np.minimum(first, len(times) - 1)], float(horizon)
+    pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+    free, least = _core.arc_clearance(
+        pts,
+        np.ascontiguousarray(v.ravel()),
+        np.ascontiguousarray(omega.ravel()),
+        float(half_length),
+        float(half_width),
+        float(horizon),
+        float(dt),
+        (float(start[0]), float(start[1])),
+        (float(limits[0]), float(limits[1])),
+        float(cap),
     )
-    before = np.arange(len(times))[None, :] < first[:, None]
-    least = np.where(before, gap, np.inf).min(axis=1)
-    return free_time.reshape(shape), least.reshape(shape)
+    return free.reshape(v.shape), least.reshape(v.shape)
 
 
-def robot_arc_clearance(points, v, omega, robot: RobotSpec, horizon: float, start=(0.0, 0.0)):
+def robot_arc_clearance(
+    points, v, omega, robot: RobotSpec, horizon: float, start=(0.0, 0.0), cap: float = math.inf
+):
     """:func:`arc_clearance` for a robot's footprint and acceleration limits, stepped every
     0.2 s (what the scripted teacher and the dynamic window check)."""
     foot, lim = robot.footprint, robot.limits
@@ -113,4 +101,5 @@ def robot_arc_clearance(points, v, omega, robot: RobotSpec, horizon: float, star
         dt=0.2,
         start=start,
         limits=(lim.accel, lim.alpha),
+        cap=cap,
     )

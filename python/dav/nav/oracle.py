@@ -51,13 +51,11 @@ class Oracle:
         self._v, self._w = (a.ravel() for a in np.meshgrid(v, w))
 
     def _clearance(self, pts, v, w, velocity):
-        """Free time and clearance (capped at CLEARANCE_CAP, all the oracle looks at) of arcs.
-        Points that no footprint along any arc can come within the cap of are left out."""
-        fastest = max(float(np.max(np.abs(v))), abs(float(velocity[0])))
-        foot = self.robot.footprint
-        reach = fastest * self.horizon + math.hypot(foot.half_length, foot.half_width)
-        pts = pts[np.hypot(pts[:, 0], pts[:, 1]) <= reach + CLEARANCE_CAP]
-        free, clear = robot_arc_clearance(pts, v, w, self.robot, self.horizon, start=velocity)
+        """Free time and clearance of arcs, the clearance capped at CLEARANCE_CAP (all the
+        oracle looks at, so that the core can pass over the points beyond it)."""
+        v, w = np.atleast_1d(v), np.atleast_1d(w)
+        robot, horizon = self.robot, self.horizon
+        free, clear = robot_arc_clearance(pts, v, w, robot, horizon, velocity, CLEARANCE_CAP)
         return free, np.minimum(clear, CLEARANCE_CAP)
 
     def action(
@@ -119,6 +117,6 @@ class Oracle:
         free, clear = self._clearance(
             scan_points(ranges[::2], bearings[::2], max_range), v, w, velocity
         )
-        unsafe = float(free) < self.horizon or float(clear) < self.margin
+        unsafe = float(free[0]) < self.horizon or float(clear[0]) < self.margin
         far = abs(v - mine[0]) > self.tolerance_v or abs(w - mine[1]) > self.tolerance_omega
         return mine if (unsafe or far) else None

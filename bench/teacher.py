@@ -1,0 +1,61 @@
+"""The scripted teacher's cycle and the dynamic window's, on scans of a real drive (issue 13.7:
+the teacher's cycle <= 0.3 ms, its arc check in the Rust core).
+
+The teacher drives ``unknown-obstacles`` to G1 for 60 s; every cycle's scan, heading and
+velocity are kept. Then each kept cycle is timed: the teacher's intervention on a robot
+action (its own choice among 65 arcs, then the check of the robot's arc) and the dynamic
+window's choice. Median and 99th percentile over the cycles, one core.
+
+    python bench/teacher.py
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_var] = "1"
+
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+from _report import report  # noqa: E402
+
+from dav.nav import presets  # noqa: E402
+from dav.nav.drive import drive  # noqa: E402
+from dav.nav.dwa import DynamicWindow  # noqa: E402
+from dav.world import load_world  # noqa: E402
+from dav.world.sim import Simulator  # noqa: E402
+
+
+def main() -> None:
+    world = load_world("unknown-obstacles")
+    sim = Simulator(world, seed=0)
+    teacher, dwa = presets.goal_teacher(), DynamicWindow()
+    seen = []
+    drive(sim, None, seconds=60, controller=teacher, goal=world.goals["G1"],
+          planner=presets.planner(world),
+          on_cycle=lambda c: seen.append((c.scan, c.heading, c.velocity)))  # fmt: skip
+    laser = sim.laser
+    teach_ms, dwa_ms = [], []
+    for scan, heading, velocity in seen:
+        mine = (max(0.0, velocity[0] - 0.1), velocity[1])
+        t = time.perf_counter()
+        teacher.intervene(mine, scan, laser.bearings, laser.max_range, heading, velocity)
+        teach_ms.append(1e3 * (time.perf_counter() - t))
+        t = time.perf_counter()
+        dwa.action(scan, laser.bearings, laser.max_range, heading, velocity)
+        dwa_ms.append(1e3 * (time.perf_counter() - t))
+    rows = {
+        "cycles timed": len(seen),
+        "teacher's cycle, median (ms)": float(np.median(teach_ms)),
+        "teacher's cycle, p99 (ms)": float(np.percentile(teach_ms, 99)),
+        "dynamic window's cycle, median (ms)": float(np.median(dwa_ms)),
+        "dynamic window's cycle, p99 (ms)": float(np.percentile(dwa_ms, 99)),
+    }
+    report(rows, "the teacher's and the dynamic window's cycle", Path("results/bench/teacher.json"))
+
+
+if __name__ == "__main__":
+    main()
