@@ -32,7 +32,7 @@ impl ArcCheck {
             ("cap", self.cap),
         ];
         for (name, v) in positive {
-            if !(v > 0.0) {
+            if v.is_nan() || v <= 0.0 {
                 return Err(Error::InvalidParameter(format!(
                     "{name} must be > 0, got {v}"
                 )));
@@ -44,7 +44,7 @@ impl ArcCheck {
         ];
         let limits = [("limits[0]", self.limits[0]), ("limits[1]", self.limits[1])];
         for (name, v) in sizes.into_iter().chain(limits) {
-            if !(v >= 0.0) {
+            if v.is_nan() || v < 0.0 {
                 return Err(Error::InvalidParameter(format!(
                     "{name} must be >= 0, got {v}"
                 )));
