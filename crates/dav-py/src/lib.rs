@@ -431,6 +431,9 @@ impl IhdrCore {
     }
 }
 
+/// Two arrays, one value per command.
+type Pair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 /// For each command (v[i], omega[i]) among the points (rows x, y; robot frame): the free time
 /// and the least gap (at most `cap`) of driving it (dav_core::arcs).
 #[pyfunction]
@@ -447,7 +450,7 @@ fn arc_clearance<'py>(
     start: [f64; 2],
     limits: [f64; 2],
     cap: f64,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+) -> PyResult<Pair<'py>> {
     let check = ArcCheck {
         half_length,
         half_width,
