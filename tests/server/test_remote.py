@@ -73,3 +73,15 @@ def test_a_teaching_session_teaches_the_servers_robot(serve, tmp_path):
     assert learned > 0 and moved > 0.5  # the teacher taught, the robot drove
     np.testing.assert_allclose(back, world.start)
     assert session.recording.stat().st_size > 1000  # recorded as in-process
+
+
+def test_the_ground_truth_carries_the_walking_people(serve):
+    world = load_world("crowd")
+    local = Simulator(world, seed=2)
+    with Client(serve(lockstep=True, name="crowd", seed=2).address, mode=Mode.PULL) as c:
+        sim = RemoteSimulator(c, world)
+        for _ in range(5):
+            local.step([0.3, 0.0])
+            sim.step([0.3, 0.0])
+        assert len(sim.circles()) == len(world.people) > 0
+        np.testing.assert_array_equal(sim.circles(), local.circles())

@@ -115,12 +115,16 @@ class Clock(Device):
 
 class Truth(WorldDevice):
     """What only a simulator knows, for evaluation: the true pose, whether the last step
-    ended in contact, the steps in contact so far and the clearance (m). A command puts the
+    ended in contact, the steps in contact so far, the clearance (m), and the walking people
+    as (x, y, radius) triples. A command puts the
     robot at a pose, as Stage's simulation interface does (the clock restarts at 0, as the
     simulator's reset does)."""
 
     driver = "truth"
-    fields = "pose x y yaw (m, rad), collision (0/1), collisions, clearance (m)"
+    fields = (
+        "pose x y yaw (m, rad), collision (0/1), collisions, clearance (m), "
+        "then per person x y radius (m)"
+    )
     command_fields = "x y yaw (m, rad): put the robot there"
     command_shape = (3,)
 
@@ -144,7 +148,7 @@ class Truth(WorldDevice):
     def sample(self):
         last, robot = self.robot.last, self.robot
         values = [*last.pose, float(last.collision), robot.collisions, robot.clearance()]
-        return np.array(values), last.time
+        return np.concatenate([values, robot.people().ravel()]), last.time
 
 
 class Camera(WorldDevice):

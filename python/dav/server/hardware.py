@@ -94,6 +94,11 @@ class SimulatedRobot(Worker):
         for d in {*self.sensors, *self.scanners}:  # a new state to sample (not waited for)
             d.poke()
 
+    def people(self) -> np.ndarray:
+        """The walking people as (x, y, radius) rows."""
+        with self._lock:
+            return self.sim.circles()
+
     def clearance(self) -> float:
         with self._lock:
             return self.sim.clearance()

@@ -85,6 +85,7 @@ class RemoteSimulator:
         self._scan_time = laser.time
         self.pose, self.time = truth[:3].copy(), records["truth"].time
         self._clearance = float(truth[5])
+        self._people = truth[6:].reshape(-1, 3).copy()
         return StepResult(
             scan=np.array(laser.value),
             q_dot=base[6:14].copy(),
@@ -102,5 +103,5 @@ class RemoteSimulator:
         return self._clearance
 
     def circles(self) -> np.ndarray:
-        """The people (not served: the ground truth carries the robot's pose only)."""
-        return np.zeros((0, 3))
+        """The walking people (x, y, radius) as the ground truth reported them last."""
+        return self._people
