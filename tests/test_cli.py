@@ -366,3 +366,28 @@ def test_navigate_takes_a_start_and_goal_in_a_ros_maps_frame(tmp_path):
         out = runner.invoke(app, [*base, *args])
         lines = [line for line in out.output.splitlines() if line.strip()]
         assert out.exit_code == 2 and len(lines) == 1 and named in lines[0], (args, out.output)
+
+
+def test_teach_teaches_the_robot_of_a_device_server(tmp_path):
+    import socket
+
+    from dav.nav.navigator import Brain
+    from dav.server.system import System, default_config
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    cfg = default_config("navigation")
+    cfg["server"]["bind"] = "127.0.0.1:0"
+    cfg["world"]["lockstep"] = True
+    with System(cfg) as system:
+        host, server_port = system.address
+        args = ["teach", "--seconds", "4", "--port", str(port), "--folder", str(tmp_path)]
+        result = runner.invoke(app, [*args, "--server", f"{host}:{server_port}"])
+        ticks = system.robot.ticks
+    assert result.exit_code == 0, result.output
+    assert Brain.load(tmp_path / "brain.dav").samples >= 1
+    assert ticks > 10  # the session stepped the server's world
+    bad = runner.invoke(app, [*args, "--server", "127.0.0.1:1", "--folder", str(tmp_path / "b")])
+    lines = [line for line in bad.output.splitlines() if line.strip()]
+    assert bad.exit_code == 2 and len(lines) == 1 and "--server" in lines[0], bad.output
