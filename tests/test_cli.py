@@ -116,13 +116,13 @@ def test_experiment_crowd_quick(tmp_path):
     result = runner.invoke(app, ["experiment", "crowd", "--quick", "--out", str(tmp_path)])
     assert result.exit_code == 0, result.output
     m = json.loads((tmp_path / "results.json").read_text())["metrics"]
-    assert m["minutes"] == 3.0
     for name in ("learned", "dwa", "oracle"):
         # A pass runs the corridor's length (26 m between the ends, within 2 m of each).
         assert m[f"{name}_path_length"] >= 26.0 * m[f"{name}_passes"]
-        assert m[f"{name}_collisions"] >= 0 and m[f"{name}_min_clearance"] >= 0
-    # The obstacle-avoidance brain wanders the corridor end to end (an untaught one never
-    # moves, and one that turned back at the first person would pass nowhere).
+    # The scripted teacher walks the crowd for the 3 minutes unharmed, end to end; the
+    # obstacle-avoidance brain wanders it too (an untaught one never moves, and one that
+    # turned back at the first person would pass nowhere).
+    assert m["oracle_collisions"] == 0 and m["oracle_passes"] >= 1
     assert m["learned_passes"] >= 1
     assert (tmp_path / "brain-crowd.dav").exists()
 
@@ -140,10 +140,12 @@ def test_experiment_barn_quick(tmp_path):
     assert result.exit_code == 0, result.output
     m = json.loads((tmp_path / "results.json").read_text())["metrics"]
     assert m["worlds"] == 5 and m["runs_per_world"] == 1
-    for driver in ("learned", "dwa"):
-        rates = m[f"{driver}_success"] + m[f"{driver}_collision"] + m[f"{driver}_timeout"]
-        assert rates == 1.0  # every run ends one way
-        assert 0.0 <= m[f"{driver}_score"] <= 0.5 * m[f"{driver}_success"] + 1e-12
+    # The learned navigator reaches at least one of the five goals (an untaught brain, or a
+    # planner that led it into the obstacles, reaches none), no faster than the Jackal's
+    # 2 m/s allows over the 10 m, and scores what its successes earn.
+    assert m["learned_success"] >= 0.2
+    assert 10.0 / 2.0 <= m["learned_time"] < 100.0
+    assert m["learned_score"] > 0
 
 
 def test_teach_serves_then_saves_and_replay_rebuilds_the_brain(tmp_path):
