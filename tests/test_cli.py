@@ -78,8 +78,10 @@ def test_experiment_attention_quick(tmp_path):
     for tree in ("attention", "no_attention"):
         assert m[f"loo_error_omega_{tree}"] < m["loo_error_omega_constant"]
         assert m[f"loo_error_v_{tree}"] < m["loo_error_v_constant"]
-        # A run that succeeds lasts all 60 s: the mean survival is at least success * 60.
-        assert 60.0 * m[f"success_{tree}"] - 1e-6 <= m[f"survival_{tree}"] <= 60.0 + 1e-6
+    # Table 5.3 in small: the attentive tree drives the unseen corridor far better than the
+    # tree of raw readings (a broken attention, or a learner that did not learn, would not).
+    assert m["success_attention"] >= 0.8 > m["success_no_attention"]
+    assert m["long_run_collisions_attention"] == 0
     from dav.nav.navigator import Brain
 
     for name in ("brain-attention.dav", "brain-no-attention.dav"):
