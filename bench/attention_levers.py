@@ -10,7 +10,10 @@ for 3 minutes, once with every choice as the experiment makes it and once with e
 * the teacher keeps 0.5 m from what it sees (undone: the oracle's default 0.2 m);
 * the velocity part of the context weighs 0.2 (undone: 1, eq. 5.1's equal weights).
 
-The scripted teacher itself drives the same starts as a reference. About 6 minutes.
+The scripted teacher itself drives the same starts as a reference. A run succeeds as in the
+experiment: 3 minutes without a collision, at 0.3 m/s on average. This bench runs on the
+tuning split only (teaching seed 1000 and the starts of that seed), which shares no seed and
+no start with the experiment's evaluation seeds 0, 1, .... About 6 minutes.
 
     python bench/attention_levers.py
 """
@@ -56,10 +59,10 @@ def wander(world, starts, **episode) -> str:
     controller, as :func:`drive` takes them)."""
     runs = []
     for i, pose in enumerate(starts):
-        sim = Simulator(world, seed=i)
+        sim = Simulator(world, seed=TUNING_SEED * 1000 + i)
         sim.reset(pose)
         runs.append(drive(sim, seconds=180.0, **episode))
-    success = np.mean([r.success for r in runs])
+    success = np.mean([r.success and r.path_length >= at.MIN_SPEED * 180.0 for r in runs])
     return f"success {success:.2f}, mean survival {np.mean([r.time for r in runs]):.0f} s"
 
 
@@ -73,8 +76,11 @@ def taught(ctx, kind=Brain, velocity_weight=presets.VELOCITY_WEIGHT, teacher=Non
     return brain
 
 
+TUNING_SEED = 1000  # the experiment reports seeds 0, 1, ...: no choice sees those
+
+
 def main() -> None:
-    ctx = Context("attention-levers", False, 0, Path("results/bench"))
+    ctx = Context("attention-levers", False, TUNING_SEED, Path("results/bench"))
     world = load_world("corridor-obstacles")
     starts = at.free_starts(world, 40, ctx.rng(7))
     teacher = presets.avoidance_teacher()

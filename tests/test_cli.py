@@ -74,19 +74,24 @@ def test_experiment_attention_quick(tmp_path):
     doc = json.loads((tmp_path / "results.json").read_text())
     m = doc["metrics"]
     assert m["samples"] > 500 and m["runs"] == 10
-    # Both trees predict held-out actions better than the constant mean action does.
-    for tree in ("attention", "no_attention"):
+    # The three trees predict held-out actions better than the constant mean action does.
+    for tree in ("attention", "clipped", "raw"):
         assert m[f"loo_error_omega_{tree}"] < m["loo_error_omega_constant"]
         assert m[f"loo_error_v_{tree}"] < m["loo_error_v_constant"]
     # Table 5.3 in small: the attentive tree drives the unseen corridor far better than the
-    # tree of raw readings (a broken attention, or a learner that did not learn, would not).
-    assert m["success_attention"] >= 0.8 > m["success_no_attention"]
+    # tree of raw readings, and farther (a broken attention, or a learner that did not learn,
+    # would not); success needs the distance of 0.3 m/s, not only no collision.
+    assert m["success_attention"] >= 0.5 > m["success_raw"]
+    assert m["distance_attention"] > 2 * m["distance_raw"]
     assert m["long_run_collisions_attention"] == 0
     from dav.nav.navigator import Brain
+    from dav.nav.presets import THRESHOLD
 
-    for name in ("brain-attention.dav", "brain-no-attention.dav"):
-        assert Brain.load(tmp_path / name).samples == m["samples"]
-    assert Brain.load(tmp_path / "brain-no-attention.dav").attention is None
+    brains = {n: Brain.load(tmp_path / f"brain-{n}.dav") for n in ("attention", "clipped", "raw")}
+    assert all(b.samples == m["samples"] for b in brains.values())
+    assert brains["attention"].attention == THRESHOLD and brains["attention"].reach is None
+    assert brains["clipped"].attention is None and brains["clipped"].reach == THRESHOLD
+    assert brains["raw"].attention is None and brains["raw"].reach is None
 
 
 def test_experiment_navigate_quick(tmp_path):
@@ -395,3 +400,33 @@ def test_teach_teaches_the_robot_of_a_device_server(tmp_path):
     bad = runner.invoke(app, [*args, "--server", "127.0.0.1:1", "--folder", str(tmp_path / "b")])
     lines = [line for line in bad.output.splitlines() if line.strip()]
     assert bad.exit_code == 2 and len(lines) == 1 and "--server" in lines[0], bad.output
+
+
+def test_seeds_summarise_mean_and_range():
+    from dav.experiments.runner import Report, summarise
+
+    reports = [
+        Report(metrics={"success": 0.9, "n": 3, "name": "a", "gap": float("nan")}, thesis={}),
+        Report(metrics={"success": 0.7, "n": 5, "name": "b", "gap": 1.0}, thesis={}),
+        Report(metrics={"success": 0.8, "n": 4, "name": "c", "gap": 2.0}, thesis={}),
+    ]
+    reports[0].thesis["success"] = 0.91
+    doc = summarise("x", False, [0, 1, 2], reports)
+    assert doc["metrics"] == {"success": pytest.approx(0.8), "n": 4.0}
+    assert doc["range"] == {"success": [0.7, 0.9], "n": [3.0, 5.0]}
+    assert doc["thesis"] == {"success": 0.91} and doc["seeds"] == [0, 1, 2]
+
+
+def test_experiment_over_seeds_writes_each_and_their_summary(tmp_path):
+    result = runner.invoke(
+        app, ["experiment", "planner-costs", "--quick", "--seeds", "2", "--out", str(tmp_path)]
+    )
+    assert result.exit_code == 0, result.output
+    per_seed = [json.loads((tmp_path / f"seed-{k}" / "results.json").read_text()) for k in (0, 1)]
+    assert [d["seed"] for d in per_seed] == [0, 1]
+    doc = json.loads((tmp_path / "results.json").read_text())
+    values = [d["metrics"]["f_time"] for d in per_seed]
+    assert doc["metrics"]["f_time"] == pytest.approx(np.mean(values))
+    assert doc["range"]["f_time"] == [min(values), max(values)]
+    bad = runner.invoke(app, ["experiment", "planner-costs", "--seeds", "0"])
+    assert bad.exit_code == 2 and "--seeds: must be at least 1" in bad.output

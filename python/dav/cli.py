@@ -63,6 +63,9 @@ def experiment(
     quick: Annotated[bool, typer.Option("--quick", help="A small version, for CI.")] = False,
     out: Annotated[Path | None, typer.Option(help="Output folder (default results/NAME).")] = None,
     seed: Annotated[int, typer.Option(help="Seed of every random stream.")] = 0,
+    seeds: Annotated[
+        int, typer.Option(help="Run seeds SEED .. SEED+N-1; report their mean and range.")
+    ] = 1,
     workers: Annotated[int, typer.Option(help="Worker processes for independent runs.")] = 2,
     ray: Annotated[
         str | None, typer.Option(help="Run the trials on Ray: auto, local or host:port.")
@@ -91,6 +94,8 @@ def experiment(
             f"unknown experiment {name!r}; known: {', '.join(sorted(EXPERIMENTS))}",
             param_hint="NAME",
         )
+    if seeds < 1:
+        raise typer.BadParameter(f"must be at least 1, got {seeds}", param_hint="--seeds")
     if dynamics and name != "navigate":
         raise typer.BadParameter(
             f"only navigate takes --dynamics, not {name}", param_hint="--dynamics"
@@ -116,6 +121,7 @@ def experiment(
         ray=ray,
         worlds=worlds,
         dynamics=dynamics,
+        seeds=seeds,
     )
 
 

@@ -1,13 +1,21 @@
 """Experiment ``attention``: attention makes the learned navigator generalise (thesis 5.5.1).
 
-Two IHDR trees learn at once from the same teacher on the 16 scenes of ``scenarios-16``: one
-sees the post-attentional scan (eqs. 5.3-5.5), the other the raw scan. The attentive tree
-drives from each scene's start towards its goal and the teacher, steering along the planner's
-heading, imposes an action whenever the tree's is wrong: each sample is an imposed, labelled
-action, as in the thesis. Then: a 10-bin leave-one-out error of each tree's
-outputs (Table 5.2), and runs from random free starts in ``corridor-obstacles`` (a world never
-seen in training), a run succeeding after 3 minutes without a collision (Table 5.3), with a
-10-minute run plotted for each tree (Fig. 5.9). Both brains are saved in the output folder.
+Three IHDR trees learn at once from the same teacher on the 16 scenes of ``scenarios-16``: one
+sees the post-attentional scan (eqs. 5.3-5.5), one the scan clipped at the attention threshold
+T (every reading beyond T reads T: what attention does to far readings, without its
+near-reading emphasis), one the raw scan. The attentive tree drives from each scene's start
+towards its goal and the teacher, steering along the planner's heading, imposes an action
+whenever the tree's is wrong: each sample is an imposed, labelled action, as in the thesis.
+Then: a 10-bin leave-one-out error of each tree's outputs (Table 5.2), and runs in
+``corridor-obstacles`` (a world never seen in training) from random starts anywhere in its
+corridors with any heading, and from starts near the centreline facing along it; a run
+succeeds when it lasts 3 minutes without a collision and covers at least 0.3 m/s on average
+(the thesis's robot "runs continually": one that stops or spins does not succeed) (Table
+5.3), with a 10-minute run plotted for each tree (Fig. 5.9). The brains are saved in the
+output folder.
+
+The settings were chosen on the tuning split (``bench/attention_levers.py``: teaching seed
+1000 and its own starts); the experiment reports seeds 0, 1, ... that no choice has seen.
 """
 
 from __future__ import annotations
@@ -29,7 +37,9 @@ from dav.world.draw import draw_trajectory, draw_world
 from dav.world.sim import Simulator
 
 
-def leave_one_out(log: dict, attention: float | None, bins: int = 10) -> np.ndarray:
+def leave_one_out(
+    log: dict, attention: float | None, reach: float | None = None, bins: int = 10
+) -> np.ndarray:
     """Mean absolute error of (v, omega) over the held-out bins (each tree trained on the
     other nine, in the order the samples were taught)."""
     n = len(log["action"])
@@ -40,7 +50,7 @@ def leave_one_out(log: dict, attention: float | None, bins: int = 10) -> np.ndar
         return log["scan"][i], log["velocity"][i], log["heading"][i]
 
     for held in folds:
-        brain = new_brain(attention)
+        brain = new_brain(attention, reach=reach)
         train = np.setdiff1d(np.arange(n), held)
         for i in train:
             brain.learn_one(*sample(i), log["action"][i])
@@ -49,9 +59,15 @@ def leave_one_out(log: dict, attention: float | None, bins: int = 10) -> np.ndar
     return np.mean(errors, axis=0)
 
 
-def free_starts(world, count: int, rng: np.random.Generator) -> list[tuple[float, float, float]]:
-    """Random poses in the corridor (within 0.6 m of its centreline, ``meta.loop``), facing
-    either way along it, with the footprint free."""
+MIN_SPEED = 0.3  # m/s: the least average speed of a successful run
+
+
+def free_starts(
+    world, count: int, rng: np.random.Generator, anywhere: bool = True
+) -> list[tuple[float, float, float]]:
+    """Random poses with the footprint free and 0.5 m clear: ``anywhere`` in the corridors
+    (within 1.5 m of the centreline of ``meta.loop``, the corridors' half width) with any
+    heading, or else within 0.6 m of the centreline, facing either way along it (+-0.3 rad)."""
     loop = np.asarray(world.meta["loop"], dtype=np.float64)
     seg = np.diff(loop, axis=0)
     lengths = np.hypot(*seg.T)
@@ -60,102 +76,112 @@ def free_starts(world, count: int, rng: np.random.Generator) -> list[tuple[float
     while len(starts) < count:
         k = int(rng.choice(len(seg), p=lengths / lengths.sum()))
         u = seg[k] / lengths[k]
+        side = 1.5 if anywhere else 0.6
         p = (
             loop[k]
             + rng.uniform(0, lengths[k]) * u
-            + rng.uniform(-0.6, 0.6) * np.array([-u[1], u[0]])
+            + rng.uniform(-side, side) * np.array([-u[1], u[0]])
         )
-        yaw = math.atan2(u[1], u[0]) + (math.pi if rng.random() < 0.5 else 0.0)
-        pose = (float(p[0]), float(p[1]), wrap(yaw + rng.uniform(-0.3, 0.3)))
+        if anywhere:
+            yaw = rng.uniform(-math.pi, math.pi)
+        else:
+            yaw = math.atan2(u[1], u[0]) + (math.pi if rng.random() < 0.5 else 0.0)
+            yaw = wrap(yaw + rng.uniform(-0.3, 0.3))
+        pose = (float(p[0]), float(p[1]), float(yaw))
         if not sim.blocked(np.array(pose)) and sim.index.clearance(pose[0], pose[1], 1.0) > 0.5:
             starts.append(pose)
     return starts
 
 
-def one_run(args) -> tuple[bool, int, float]:
+def one_run(args) -> tuple[bool, bool, float, float]:
+    """(success, no collision, survival time, distance) of a run from ``pose``."""
     path, pose, seed, seconds = args
     brain = Brain.load(path)
-    sim = Simulator(load_world("corridor-obstacles"), seed=seed)
-    sim.reset(pose)
+    sim = Simulator(load_world("corridor-obstacles"), seed=seed, start=pose)
     r = drive(sim, brain, seconds=seconds)
-    return r.success, r.collisions, r.time
+    moving = r.path_length >= MIN_SPEED * seconds
+    return bool(r.success and moving), r.success, r.time, r.path_length
+
+
+TREES = {"attention": (THRESHOLD, None), "clipped": (None, THRESHOLD), "raw": (None, None)}
 
 
 def run(ctx: Context) -> Report:
     samples = 600 if ctx.quick else 2000
     runs = 10 if ctx.quick else 100
     seconds = 60.0 if ctx.quick else 180.0
-    brains = {"attention": new_brain(THRESHOLD), "no_attention": new_brain(None)}
+    brains = {name: new_brain(a, reach=r) for name, (a, r) in TREES.items()}
+    metrics: dict[str, float] = {}
+    world = load_world("corridor-obstacles")
+    start_sets = {
+        "": free_starts(world, runs, ctx.rng(7)),
+        "centreline_": free_starts(world, runs, ctx.rng(8), anywhere=False),
+    }
     with ctx.progress() as bar:
-        task = bar.add_task("teaching both trees on scenarios-16", total=1)
+        task = bar.add_task("teaching the three trees on scenarios-16", total=1)
         log = teach(list(brains.values()), ctx, samples)
         bar.advance(task)
         paths = {}
         for name, brain in brains.items():
-            paths[name] = ctx.out / f"brain-{name.replace('_', '-')}.dav"
+            paths[name] = ctx.out / f"brain-{name}.dav"
             brain.save(paths[name])
-        task = bar.add_task("leave-one-out, 10 bins", total=2)
-        loo = {}
+        task = bar.add_task("leave-one-out, 10 bins", total=len(brains))
         for name, brain in brains.items():
-            loo[name] = leave_one_out(log, brain.attention)
+            v_err, omega_err = leave_one_out(log, brain.attention, brain.reach)
+            metrics[f"loo_error_omega_{name}"], metrics[f"loo_error_v_{name}"] = omega_err, v_err
             bar.advance(task)
-        world = load_world("corridor-obstacles")
-        starts = free_starts(world, runs, ctx.rng(7))
-        success, survival = {}, {}
-        for name in brains:
-            task = bar.add_task(f"{runs} runs of {seconds:.0f} s, {name}", total=runs)
-            jobs = [(paths[name], s, ctx.seed * 1000 + i, seconds) for i, s in enumerate(starts)]
-            outcomes = []
-            for outcome in map_runs(one_run, jobs, workers=ctx.workers, ray_address=ctx.ray):
-                outcomes.append(outcome)
-                bar.advance(task)
-            success[name] = float(np.mean([ok for ok, _, _ in outcomes]))
-            survival[name] = float(np.mean([time for _, _, time in outcomes]))
+        for prefix, starts in start_sets.items():
+            for name in brains:
+                label = f"{runs} runs of {seconds:.0f} s, {name}, {prefix or 'free '}starts"
+                task = bar.add_task(label, total=runs)
+                jobs = [
+                    (paths[name], s, ctx.seed * 1000 + i, seconds) for i, s in enumerate(starts)
+                ]
+                outcomes = []
+                for outcome in map_runs(one_run, jobs, workers=ctx.workers, ray_address=ctx.ray):
+                    outcomes.append(outcome)
+                    bar.advance(task)
+                ok, lasted, survived, distance = np.array(outcomes, dtype=float).T
+                metrics[f"success_{prefix}{name}"] = float(ok.mean())
+                metrics[f"lasted_{prefix}{name}"] = float(lasted.mean())
+                metrics[f"survival_{prefix}{name}"] = float(survived.mean())
+                metrics[f"distance_{prefix}{name}"] = float(distance.mean())
     actions = log["action"]
     constant = np.mean(np.abs(actions - actions.mean(axis=0)), axis=0)
-    metrics = {
+    metrics |= {
         "samples": len(log["action"]),
         "loo_error_omega_constant": float(constant[1]),
         "loo_error_v_constant": float(constant[0]),
-        "loo_error_omega_attention": float(loo["attention"][1]),
-        "loo_error_omega_no_attention": float(loo["no_attention"][1]),
-        "loo_error_v_attention": float(loo["attention"][0]),
-        "loo_error_v_no_attention": float(loo["no_attention"][0]),
-        "success_attention": success["attention"],
-        "success_no_attention": success["no_attention"],
-        "survival_attention": survival["attention"],
-        "survival_no_attention": survival["no_attention"],
         "runs": runs,
     }
     long_run = 600.0 if not ctx.quick else 120.0
-    fig, axes = figure(ncols=2, width=6.0, height=3.5)
+    fig, axes = figure(ncols=3, width=9.0, height=3.2)
+    thesis_collisions = {"attention": "0", "clipped": "-", "raw": "2 in 3 min"}
     for ax, (name, path) in zip(axes, paths.items(), strict=True):
-        sim = Simulator(world, seed=ctx.seed)
-        sim.reset(starts[0])
+        sim = Simulator(world, seed=ctx.seed, start=start_sets[""][0])
         r = drive(sim, Brain.load(path), seconds=long_run, stop_on_collision=False)
         draw_world(ax, world)
         draw_trajectory(ax, r.trajectory, lw=0.6, label="path driven")
         ax.legend(fontsize=6, loc="lower right")
-        thesis_collisions = {"attention": "0", "no_attention": "2 in 3 min"}[name]
         ax.set_title(
-            f"tree {name.replace('_', ' ')}: {long_run / 60:.0f} min, {r.collisions} collisions"
-            f" (thesis: {thesis_collisions})",
+            f"{name} tree: {long_run / 60:.0f} min, {r.collisions} collisions"
+            f" (thesis: {thesis_collisions[name]})",
             fontsize=8,
         )
         metrics[f"long_run_collisions_{name}"] = r.collisions
     plots = [save(fig, ctx.out / "long_runs.png")]
     thesis = {
-        "loo_error_omega_attention": 0.05,
-        "loo_error_omega_no_attention": 0.09,
-        "loo_error_v_attention": 0.005,
-        "loo_error_v_no_attention": 0.007,
         "success_attention": 0.91,
-        "success_no_attention": 0.63,
+        "success_raw": 0.63,
         "samples": 1971,
     }
     notes = {
-        "loo_error_omega_attention": "thesis: heading error on [0, pi] (Table 5.2)",
-        "success_attention": "3 minutes without a collision (Table 5.3)",
+        "success_attention": (
+            f"3 min without a collision and >= {MIN_SPEED} m/s on average, free starts (Table 5.3)"
+        ),
+        "loo_error_omega_attention": "not the thesis's measure: its Table 5.2 is a heading error",
+        "lasted_attention": "3 min without a collision, moving or not (the old criterion)",
         "survival_attention": "mean seconds to the first collision (the run's length if none)",
+        "distance_attention": "mean metres driven in a run",
     }
     return Report(metrics=metrics, thesis=thesis, notes=notes, plots=plots)

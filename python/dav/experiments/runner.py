@@ -2,7 +2,8 @@
 
 An experiment is a function ``run(ctx: Context) -> Report``; :func:`execute` gives it a
 context, writes ``results.json`` of the form of the design map and prints our figures beside
-the thesis's.
+the thesis's. Over several seeds (teachings, starts, trials) it runs each into ``seed-K/`` and
+writes their mean and range (:func:`summarise`).
 """
 
 from __future__ import annotations
@@ -98,6 +99,34 @@ def comparison_table(ctx: Context, report: Report) -> Table:
     return table
 
 
+def summarise(name: str, quick: bool, seeds: list[int], reports: list[Report]) -> dict:
+    """The results document of several seeds: each metric's mean over them and its range
+    (metrics missing or not finite in some seed are left out)."""
+    keys = [k for k in reports[0].metrics if all(k in r.metrics for r in reports)]
+    metrics, ranges = {}, {}
+    for k in keys:
+        values = [_plain(r.metrics[k]) for r in reports]
+        if all(isinstance(v, int | float) and not isinstance(v, bool) for v in values):
+            metrics[k] = float(np.mean(values))
+            ranges[k] = [float(min(values)), float(max(values))]
+    thesis = {k: _plain(v) for k, v in reports[0].thesis.items() if k in metrics}
+    return {"experiment": name, "quick": quick, "seeds": seeds, "metrics": metrics,
+            "range": ranges, "thesis": thesis}  # fmt: skip
+
+
+def summary_table(doc: dict, notes: dict[str, str]) -> Table:
+    seeds = doc["seeds"]
+    table = Table(title=f"{doc['experiment']}, seeds {seeds[0]}-{seeds[-1]}: mean and range")
+    for col in ("metric", "mean", "range", "thesis", "note"):
+        table.add_column(col)
+    for key, mean in doc["metrics"].items():
+        lo, hi = doc["range"][key]
+        theirs = doc["thesis"].get(key)
+        table.add_row(key, f"{mean:.4g}", f"{lo:.4g} - {hi:.4g}",
+                      "" if theirs is None else f"{theirs:.4g}", notes.get(key, ""))  # fmt: skip
+    return table
+
+
 def execute(
     name: str,
     run: Callable[[Context], Report],
@@ -110,7 +139,32 @@ def execute(
     worlds: Path | None = None,
     dynamics: bool = False,
     console: Console | None = None,
+    seeds: int = 1,
 ) -> Path:
+    """Runs the experiment with ``seed`` into ``out``; with ``seeds`` > 1, with seeds ``seed``
+    to ``seed + seeds - 1`` into ``out/seed-K``, and their summary into ``out``."""
+    if seeds < 1:
+        raise ValueError(f"seeds must be at least 1, got {seeds}")
+    if seeds > 1:
+        console = console or Console()
+        reports, ks = [], list(range(seed, seed + seeds))
+        for k in ks:
+            reports.append(
+                _execute_one(
+                    name, run, quick, k, out / f"seed-{k}", workers, ray, worlds, dynamics, console
+                )  # fmt: skip
+            )
+        doc = summarise(name, quick, ks, reports)
+        path = out / "results.json"
+        path.write_text(json.dumps(doc, indent=2) + "\n")
+        console.print(summary_table(doc, reports[0].notes))
+        console.print(f"results: {path}")
+        return path
+    _execute_one(name, run, quick, seed, out, workers, ray, worlds, dynamics, console)
+    return out / "results.json"
+
+
+def _execute_one(name, run, quick, seed, out, workers, ray, worlds, dynamics, console) -> Report:
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
     ctx = Context(
@@ -131,4 +185,4 @@ def execute(
     for plot in report.plots:
         ctx.console.print(f"plot: {plot}")
     ctx.console.print(f"results: {path}")
-    return path
+    return report
