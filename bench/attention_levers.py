@@ -47,7 +47,7 @@ class DriftingBrain(Brain):
     """A brain whose context statistics learn every sample and are never held: each prototype
     is stored normalised by the statistics of its moment (no settling, no rebuilding)."""
 
-    def learn(self, ranges, velocity, heading, action) -> None:
+    def learn_one(self, ranges, velocity, heading, action) -> None:
         _, z, _ = self.features(ranges, velocity, heading)
         self.context.update(z, np.asarray(velocity, dtype=np.float64), heading)
         self.tree.learn_one(self.features(ranges, velocity, heading)[0], action)
@@ -55,15 +55,17 @@ class DriftingBrain(Brain):
 
 
 def wander(world, starts, **episode) -> str:
-    """Success and mean survival of 3-minute runs from ``starts`` (``episode``: a brain or a
-    controller, as :func:`drive` takes them)."""
+    """Success, the share lasting without a collision, mean survival and distance of 3-minute
+    runs from ``starts`` (``episode``: a brain or a controller, as :func:`drive` takes them)."""
     runs = []
     for i, pose in enumerate(starts):
         sim = Simulator(world, seed=TUNING_SEED * 1000 + i)
         sim.reset(pose)
         runs.append(drive(sim, seconds=180.0, **episode))
     success = np.mean([r.success and r.path_length >= at.MIN_SPEED * 180.0 for r in runs])
-    return f"success {success:.2f}, mean survival {np.mean([r.time for r in runs]):.0f} s"
+    lasted = np.mean([r.success for r in runs])
+    survival, distance = np.mean([r.time for r in runs]), np.mean([r.path_length for r in runs])
+    return f"success {success:.2f}, lasted {lasted:.2f}, {survival:.0f} s, {distance:.0f} m"
 
 
 def taught(ctx, kind=Brain, velocity_weight=presets.VELOCITY_WEIGHT, teacher=None) -> Brain:

@@ -106,6 +106,29 @@ def one_run(args) -> tuple[bool, bool, float, float]:
 TREES = {"attention": (THRESHOLD, None), "clipped": (None, THRESHOLD), "raw": (None, None)}
 
 
+def long_runs(paths: dict, start, seed: int, seconds: float, out) -> tuple:
+    """Fig. 5.9: each tree driving ``seconds`` from ``start``, collisions counted, not
+    stopped; returns the plot's path and the collisions of each tree."""
+    world = load_world("corridor-obstacles")
+    fig, axes = figure(ncols=len(paths), width=4.2, height=2.6)
+    thesis_collisions = {"attention": "0", "clipped": "-", "raw": "2 in 3 min"}
+    collisions = {}
+    for ax, (name, path) in zip(axes, paths.items(), strict=True):
+        sim = Simulator(world, seed=seed, start=start)
+        r = drive(sim, Brain.load(path), seconds=seconds, stop_on_collision=False)
+        draw_world(ax, world)
+        draw_trajectory(ax, r.trajectory, lw=0.6, label="path driven")
+        ax.plot(*start[:2], "o", color="tab:green", ms=4, label="this run's start")
+        ax.legend(fontsize=6, loc="center")  # the corridors' inner block is empty
+        ax.set_title(
+            f"{name} tree: {seconds / 60:.0f} min, {r.collisions} collisions"
+            f" (thesis: {thesis_collisions[name]})",
+            fontsize=8,
+        )
+        collisions[name] = r.collisions
+    return save(fig, out / "long_runs.png"), collisions
+
+
 def run(ctx: Context) -> Report:
     samples = 600 if ctx.quick else 2000
     runs = 10 if ctx.quick else 100
@@ -155,21 +178,9 @@ def run(ctx: Context) -> Report:
         "runs": runs,
     }
     long_run = 600.0 if not ctx.quick else 120.0
-    fig, axes = figure(ncols=3, width=9.0, height=3.2)
-    thesis_collisions = {"attention": "0", "clipped": "-", "raw": "2 in 3 min"}
-    for ax, (name, path) in zip(axes, paths.items(), strict=True):
-        sim = Simulator(world, seed=ctx.seed, start=start_sets[""][0])
-        r = drive(sim, Brain.load(path), seconds=long_run, stop_on_collision=False)
-        draw_world(ax, world)
-        draw_trajectory(ax, r.trajectory, lw=0.6, label="path driven")
-        ax.legend(fontsize=6, loc="lower right")
-        ax.set_title(
-            f"{name} tree: {long_run / 60:.0f} min, {r.collisions} collisions"
-            f" (thesis: {thesis_collisions[name]})",
-            fontsize=8,
-        )
-        metrics[f"long_run_collisions_{name}"] = r.collisions
-    plots = [save(fig, ctx.out / "long_runs.png")]
+    plot, collisions = long_runs(paths, start_sets[""][0], ctx.seed, long_run, ctx.out)
+    metrics |= {f"long_run_collisions_{name}": n for name, n in collisions.items()}
+    plots = [plot]
     thesis = {
         "success_attention": 0.91,
         "success_raw": 0.63,
