@@ -440,8 +440,9 @@ def teach(
     """Teach the robot in the browser: serves the teaching UI (Ctrl-C saves and stops)."""
     import socket
 
+    from dav.net import is_loopback
     from dav.persist import BrainFileError
-    from dav.teach.guard import is_loopback, new_token
+    from dav.teach.guard import new_token
     from dav.teach.server import AUTOSAVE, serve
     from dav.teach.session import Session
 
@@ -636,10 +637,12 @@ def _show(live, sim, planner):
 
 
 def _address(text: str, hint: str) -> tuple[str, int]:
-    host, sep, port = text.rpartition(":")
-    if not sep or not port.isdigit():
-        raise typer.BadParameter(f"expected HOST:PORT, got {text!r}", param_hint=hint)
-    return host or "127.0.0.1", int(port)
+    from dav.server.system import ConfigError, address
+
+    try:
+        return address(text, hint)
+    except ConfigError as e:
+        raise typer.BadParameter(str(e).removeprefix(f"{hint}: "), param_hint=hint) from None
 
 
 def _remote(address: str, secret: str | None, world):

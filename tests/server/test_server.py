@@ -147,3 +147,13 @@ def test_with_a_secret_unsigned_and_replayed_datagrams_are_dropped(serve):
         assert system.server.stats["replayed"] == 1
         c.command("base", [0.1, 0.0])  # and the real client carries on
     assert system.server.stats["commands"] == 2
+
+
+def test_a_hello_without_a_rate_gets_the_servers_period(serve):
+    system = serve()
+    system.server.period = 0.05  # 20 Hz
+    with Client(system.address) as c:
+        stub = system.server.clients[c.id]
+        assert c.period == pytest.approx(0.05) and stub.rate == pytest.approx(20.0)
+    with Client(system.address, rate=4.0) as c:
+        assert system.server.clients[c.id].rate == pytest.approx(4.0)

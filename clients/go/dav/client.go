@@ -56,7 +56,7 @@ func Dial(addr string, name string, secret []byte) (*Client, error) {
 	var w Writer
 	w.Str(name)
 	w.U8(ModePull)
-	w.F32(10)
+	w.F32(0) // the server's period (unused in PULL mode)
 	_, payload, err := c.Request(Hello, w.B, Welcome)
 	if err != nil {
 		conn.Close()

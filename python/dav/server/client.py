@@ -85,7 +85,8 @@ class Client:
     """A connection to a device server at ``address``; see the module docstring.
 
     ``mode`` and ``rate`` say how data comes (:class:`~dav.server.protocol.Mode`: all current
-    data every period, only new data, or on :meth:`read`); ``secret`` is the server's shared
+    data every period, only new data, or on :meth:`read`; ``rate`` 0 takes the server's
+    period, 10 Hz by default); ``secret`` is the server's shared
     secret when it has one; ``timeout`` bounds the wait for each try of a request.
     """
 
@@ -95,7 +96,7 @@ class Client:
         *,
         name: str = "python",
         mode: Mode = Mode.ALL,
-        rate: float = 10.0,
+        rate: float = 0.0,
         secret: bytes | None = None,
         timeout: float = 0.25,
         tries: int = 8,

@@ -19,14 +19,17 @@ from dav.server.protocol import Code, ProtocolError
 
 class WorldDevice(Device):
     """A device of a :class:`~dav.server.hardware.SimulatedRobot`: lock-stepped with it when
-    the world is, registered as a sensor (and an actuator if it takes commands)."""
+    the world is, registered as a sensor, and as an actuator (whose latest command a
+    lock-stepped tick waits for) if it takes commands that drive the world."""
+
+    drives_world = True  # its commands act on the world's next tick
 
     def __init__(self, name: str, *, robot: SimulatedRobot, rate: float, **options):
         super().__init__(name, rate=rate, **options)
         self.robot = robot
         self.stepped = robot.lockstep
         robot.sensors.append(self)
-        if self.command_fields:
+        if self.command_fields and self.drives_world:
             robot.actuators.append(self)
 
 
@@ -127,10 +130,10 @@ class Truth(WorldDevice):
     )
     command_fields = "x y yaw (m, rad): put the robot there"
     command_shape = (3,)
+    drives_world = False  # a move resets the world; no tick waits for it
 
     def __init__(self, name: str, *, robot: SimulatedRobot, rate: float = 10.0, **options):
         super().__init__(name, robot=robot, rate=rate, **options)
-        robot.actuators.remove(self)  # a move is no actuator a tick should wait for
 
     def check(self, command: np.ndarray) -> np.ndarray:
         command = super().check(command)

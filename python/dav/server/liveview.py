@@ -5,8 +5,9 @@ world -> base_link), ``/path`` (foxglove.SceneUpdate: the planned path as a line
 ``/world`` (foxglove.SceneUpdate: the walls and obstacles as line segments) and ``/joints``
 (foxglove.JointStates).
 
-The WebSocket server has no authentication, so it binds loopback only (reach it from another
-machine through an SSH tunnel).
+The WebSocket server (foxglove-sdk's) has no authentication and checks no Origin, so it binds
+loopback only (reach it from another machine through an SSH tunnel) and advertises no client
+capabilities: a viewer, or a web page in a local browser, can read it but send nothing.
 """
 
 from __future__ import annotations
@@ -24,26 +25,17 @@ from foxglove.channels import (
 )
 from foxglove.messages import (
     Color,
-    FrameTransform,
     JointState,
     JointStates,
-    LaserScan,
     LinePrimitive,
     LinePrimitiveLineType,
     Point3,
-    Quaternion,
     SceneEntity,
     SceneUpdate,
-    Timestamp,
-    Vector3,
 )
 
-from dav.server.protocol import is_loopback
-
-
-def stamp(t: float) -> Timestamp:
-    ns = int(round(t * 1e9))
-    return Timestamp(sec=ns // 10**9, nsec=ns % 10**9)
+from dav.net import is_loopback
+from dav.server.schemas import frame_transform, laser_scan, stamp
 
 
 def _lines(kind, points: np.ndarray, color: Color, width: float) -> LinePrimitive:
@@ -74,28 +66,11 @@ class LiveView:
         self._joints = JointStatesChannel("/joints", **ctx)
 
     def scan(self, t: float, ranges: Sequence[float], angles: tuple[float, float]) -> None:
-        self._scan.log(
-            LaserScan(
-                timestamp=stamp(t),
-                frame_id="base_link",
-                start_angle=float(angles[0]),
-                end_angle=float(angles[1]),
-                ranges=[float(r) for r in ranges],
-            )
-        )
+        self._scan.log(laser_scan(t, ranges, angles))
 
     def pose(self, t: float, pose: Sequence[float]) -> None:
         """The robot at (x, y, yaw) in the world frame."""
-        x, y, yaw = (float(v) for v in pose)
-        self._tf.log(
-            FrameTransform(
-                timestamp=stamp(t),
-                parent_frame_id="world",
-                child_frame_id="base_link",
-                translation=Vector3(x=x, y=y, z=0.0),
-                rotation=Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2)),
-            )
-        )
+        self._tf.log(frame_transform(t, pose))
 
     def path(self, t: float, points: np.ndarray) -> None:
         """The planned path, (n, 2) points in the world frame."""

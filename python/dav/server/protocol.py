@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import hashlib
 import hmac
-import ipaddress
 import socket
 import struct
 import time
@@ -36,7 +35,7 @@ AUTHENTICATED = 0x1  # flags: a tag follows the payload
 class Type(IntEnum):
     """Message types; a reply names the request it answers by that request's sequence number."""
 
-    HELLO = 1  # -> WELCOME: name str, mode u8, rate f32
+    HELLO = 1  # -> WELCOME: name str, mode u8, rate f32 (0: the server's period)
     WELCOME = 2  # client u32 (assigned), period f32, timeout f32, server str
     BYE = 3  # -> OK; releases everything the client holds
     LIST = 4  # -> DEVICES
@@ -122,14 +121,6 @@ def datagrams(sock: socket.socket, running):
             continue
         except OSError:
             return
-
-
-def is_loopback(host: str) -> bool:
-    """Whether ``host`` names this machine's loopback (binding beyond it needs a secret)."""
-    try:
-        return ipaddress.ip_address(socket.gethostbyname(host)).is_loopback
-    except (OSError, ValueError):
-        return False
 
 
 def pack(header: Header, payload: bytes, secret: bytes | None = None) -> bytes:
@@ -294,7 +285,7 @@ class Reader:
 
 # The fields of each request's payload, in order (Reader methods); PING carries any bytes.
 REQUESTS = {
-    Type.HELLO: ("str", "u8", "f32"),  # client name, mode, rate (Hz)
+    Type.HELLO: ("str", "u8", "f32"),  # client name, mode, rate (Hz; 0: the server's period)
     Type.BYE: (),
     Type.LIST: (),
     Type.OPEN: ("str", "u8"),  # device, access
@@ -307,7 +298,8 @@ REQUESTS = {
 
 def parse_request(kind: int, payload: bytes) -> tuple:
     """The fields of a request's payload (see :data:`REQUESTS`), each checked: a mode or an
-    access out of range, a rate outside 0.1-1000 Hz, a short or overlong payload is refused."""
+    access out of range, a rate outside 0.1-1000 Hz (HELLO's may be 0: the server's default),
+    a short or overlong payload is refused."""
     if kind == Type.PING:
         return (payload,)
     if kind not in REQUESTS:
@@ -319,7 +311,8 @@ def parse_request(kind: int, payload: bytes) -> tuple:
         mode, rate = fields[-2:]
         if mode not in Mode._value2member_map_:
             raise ProtocolError(f"mode must be 0 (all), 1 (new) or 2 (pull), got {mode}")
-        if not 0.1 <= rate <= 1000:
+        default = kind == Type.HELLO and rate == 0  # HELLO: 0 asks for the server's period
+        if not (default or 0.1 <= rate <= 1000):
             raise ProtocolError(f"rate must be within 0.1..1000 Hz, got {rate}")
         fields = (*fields[:-2], Mode(mode), rate)
     if kind == Type.OPEN and fields[1] not in (1, 2, 3):

@@ -18,6 +18,7 @@ import threading
 import time
 from collections import Counter
 
+from dav.net import is_loopback
 from dav.server.devices import Device
 from dav.server.lifecycle import Running
 from dav.server.protocol import (
@@ -31,7 +32,6 @@ from dav.server.protocol import (
     Type,
     Writer,
     datagrams,
-    is_loopback,
     now_ns,
     pack,
     parse_request,
@@ -262,6 +262,7 @@ class DeviceServer(Running):
         lost). A new HELLO from an address that has a client replaces that client."""
         try:
             name, mode, rate = parse_request(Type.HELLO, payload)
+            rate = rate or 1.0 / self.period
         except ProtocolError as e:
             self.count("errors")
             self._refuse(address, header.seq, Code.MALFORMED, f"HELLO: {e}")

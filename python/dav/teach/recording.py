@@ -32,7 +32,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
-from foxglove.messages import FrameTransform, LaserScan, Quaternion, Timestamp, Vector3
+from foxglove.messages import FrameTransform, LaserScan
 from google.protobuf.message import DecodeError
 from mcap.exceptions import McapError
 from mcap.records import Channel, Message, Metadata, Schema
@@ -42,6 +42,7 @@ from mcap_protobuf.decoder import DecoderFactory
 
 from dav import __version__
 from dav.nav.navigator import Brain
+from dav.server.schemas import frame_transform, laser_scan
 
 SAMPLE, REWARD, SCAN, TF = "/dav/sample", "/dav/reward", "/dav/scan", "/tf"
 FORMAT = "2"
@@ -56,11 +57,6 @@ _SCHEMAS = {
 class Event:
     topic: str  # SAMPLE or REWARD
     data: dict
-
-
-def _stamp(t: float) -> Timestamp:
-    ns = int(round(t * 1e9))
-    return Timestamp(sec=ns // 10**9, nsec=ns % 10**9)
 
 
 class Recorder:
@@ -99,24 +95,9 @@ class Recorder:
 
     def _event(self, topic: str, t: float, ranges, velocity, heading, pose, data: dict) -> None:
         """The scan, the pose (if known) and the event's JSON, all at time ``t``."""
-        scan = LaserScan(
-            timestamp=_stamp(t),
-            frame_id="base_link",
-            start_angle=self.angles[0],
-            end_angle=self.angles[1],
-            ranges=np.asarray(ranges, dtype=np.float64).tolist(),  # doubles: exact
-        )
-        self._write(SCAN, t, scan.encode())
+        self._write(SCAN, t, laser_scan(t, ranges, self.angles).encode())
         if pose is not None:
-            x, y, yaw = (float(v) for v in pose)
-            tf = FrameTransform(
-                timestamp=_stamp(t),
-                parent_frame_id="world",
-                child_frame_id="base_link",
-                translation=Vector3(x=x, y=y, z=0.0),
-                rotation=Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2)),
-            )
-            self._write(TF, t, tf.encode())
+            self._write(TF, t, frame_transform(t, pose).encode())
         context = {"velocity": [float(v) for v in velocity], "heading": float(heading)}
         payload = json.dumps({"t": float(t)} | data | context, separators=(",", ":")).encode()
         self._write(topic, t, payload)

@@ -14,6 +14,7 @@ from collections import Counter
 
 import can
 
+from dav.net import is_loopback
 from dav.server.can.bus import CanNetwork, Port
 from dav.server.lifecycle import Running
 from dav.server.protocol import (
@@ -23,7 +24,6 @@ from dav.server.protocol import (
     ProtocolError,
     Type,
     datagrams,
-    is_loopback,
     now_ns,
     pack,
     pack_frames,
