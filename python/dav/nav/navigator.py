@@ -5,6 +5,12 @@ either the teacher imposes an action, which trains the tree (AddPattern) and is 
 the tree's retrieved action is executed: the robot performs while it learns. Rewards reach the
 innate value system (thesis 3.5.5), which can overrule the tree's estimate with a better
 valued primed context.
+
+The brain is a Type-3 sensorimotor system of the developmental architecture
+(:mod:`dav.learn.sensorimotor`): its reality mapping R is the tree, V the value system, T the
+bottom-up selection effector :class:`~dav.learn.sensory.NearAttention` on the scan, and M a
+release gate of thrust 0 (every primed action is released; the thrust is reported). It learns
+from imposed actions only (``self_training=False``): its own would teach it nothing.
 """
 
 from __future__ import annotations
@@ -18,6 +24,9 @@ from sklearn.base import clone
 
 from dav import __version__, persist
 from dav.learn import IHDRRegressor, PrimedContext
+from dav.learn.motor import Gate
+from dav.learn.sensorimotor import SensorimotorSystem
+from dav.learn.sensory import NearAttention
 from dav.learn.value import ValueSystem
 from dav.nav.attention import attend
 from dav.nav.context import Context
@@ -53,6 +62,16 @@ class Brain:
     def __post_init__(self) -> None:
         if self.reach is not None and not (math.isfinite(self.reach) and self.reach > 0):
             raise ValueError(f"a brain's reach must be a positive distance, got {self.reach}")
+        n = len(self.context.range_mean)
+        self.mind = SensorimotorSystem(
+            n + 3,
+            2,
+            reality=self.tree,
+            values=self.values,
+            attention=None if self.attention is None else NearAttention(self.attention),
+            gate=Gate(threshold=0.0),
+            self_training=False,
+        )
 
     @classmethod
     def for_teaching(cls, loop: bool = False) -> Brain:
@@ -97,7 +116,7 @@ class Brain:
         learned."""
         if self.samples == 0:
             return None
-        return self.tree.predict_one(x)
+        return self.mind.reality.predict_one(x)
 
     def predict_one(self, ranges: np.ndarray, velocity, heading: float) -> np.ndarray | None:
         """The action (v, omega) for a raw scan, the current (v, omega) and a heading: the
@@ -109,10 +128,9 @@ class Brain:
         from, nearest first; the nearest is queued for the rewards to come."""
         if self.samples == 0:
             return None, []
-        primed = self.tree.retrieve(x, k)
-        self.values.observe(primed[0].id)
-        chosen = self.values.select(primed)
-        return (self.tree.predict_one(x) if chosen is None else chosen.y.copy()), primed
+        self.mind.k = k
+        chosen, primed = self.mind.decide(x)
+        return chosen.action, primed
 
     def reward(self, r: float) -> None:
         """A reward (good > 0, bad < 0) for what the robot did last (thesis 3.5.5)."""
@@ -151,7 +169,7 @@ class Brain:
         R, A, V, H, Y = (np.array(column) for column in zip(*self.early, strict=True))
         Z = np.where(A == 1, R, self.context.range_mean) if self.attention is not None else R
         X = self.context.vectors(Z, V, H)
-        self.tree = clone(self.tree).fit(X, Y)
+        self.tree = self.mind.reality = clone(self.tree).fit(X, Y)
         if len(self.early) >= self.settle:
             self.early = []
         return X[-1]
