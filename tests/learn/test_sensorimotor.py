@@ -31,7 +31,10 @@ def test_an_imposed_action_overrides_and_is_primed_next_time():
     step = s.step([0.0, 1.0], action=[0.7])
     assert step.imposed and step.action.tolist() == [0.7]
     again = s.step([0.0, 1.0])
-    assert again.chosen.source == "list" and again.action.tolist() == [0.7]
+    assert again.chosen.source == "tree" and again.action.tolist() == [0.7]
+    listed = build(1, 2, 1, repertoire=[[0.7], [0.1]])
+    listed.step([0.0, 1.0], action=[0.7])
+    assert listed.lists[0][0].action.tolist() == [0.7]  # the action joined the primed list
     with pytest.raises(ValueError, match="1 finite values"):
         s.step([0.0, 1.0], action=[np.nan])
     assert s.step([0.0, 1.0]).action.tolist() == [0.7]  # the refused lesson changed nothing

@@ -8,14 +8,13 @@ learns. Which parts exist decides the architecture type (:mod:`dav.learn.archite
 
 Choices where 3.5.6 is open, each said once here:
 
-* A prototype of R carries a *primed list* (3.5.5): the actions taken in its context, each
-  with the sensation that followed (Type-4) and a value keyed (prototype id, entry). An action
-  joins the nearest entry within ``action_radius`` (incremental vector quantisation, step 10)
-  or becomes a new one. While a matched prototype has no list (an agent taught only by
-  imposed actions, like the navigator), the candidates are the k nearest prototypes of R and
-  their stored actions, and R's own estimate stands unless one is better valued (eq. 4.3).
-* Untried actions of the effector's ``repertoire`` are candidates of value 0 (novelty); ties
-  are broken at random. A Type-4 agent rehearses every repertoire action instead: the action
+* With a ``repertoire`` of admissible actions, a prototype of R carries a *primed list*
+  (3.5.5): the actions taken in its context, each with a value keyed (prototype id, entry). An
+  action joins the entry within ``action_radius`` (incremental vector quantisation, step 10)
+  or becomes a new one; untried repertoire actions are candidates of value 0 (novelty); ties
+  are broken at random. Without a repertoire (a continuous effector, a label), the candidates
+  are the k nearest prototypes of R and their stored actions, and R's own estimate stands
+  unless one is better valued (eq. 4.3): values that do not discriminate change nothing. A Type-4 agent rehearses every repertoire action instead: the action
   is sensed by the internal sensor S_i3, R primes the sensation that would follow, and the
   value of a candidate adds the innate value of that primed sensation (``ValueSystem.judge``).
 * Step 9 updates R with the executed primed context on every cycle (``self_training``) or only
@@ -45,7 +44,6 @@ class Entry:
     """One primed context of a prototype's primed list."""
 
     action: np.ndarray
-    sensation: np.ndarray | None
     n: int = 1
 
 
@@ -237,7 +235,7 @@ class SensorimotorSystem:
             proto = primed[0].id
             for j, e in enumerate(self.lists.get(proto, [])):
                 key = (proto, j)
-                out.append(Candidate(e.action, key, self.values.value(key), e.sensation, "list"))
+                out.append(Candidate(e.action, key, self.values.value(key), None, "list"))
             if not out:
                 chosen = self.values.select(primed)  # eq. 4.3; the matched one is queued
                 y = self.reality.predict_one(last) if chosen is None else chosen.y
@@ -252,15 +250,18 @@ class SensorimotorSystem:
         return out, primed
 
     def _rehearse(self, s: np.ndarray, action: np.ndarray) -> Candidate:
-        """Type-4: the held action sensed through S_i3, its primed sensation and value."""
+        """Type-4: the held action sensed through S_i3, its primed sensation and value. A
+        learned value counts only if the matched prototype holds this very action: an action
+        never taken in this context has the innate value of what it primes, nothing more."""
         if not self._fitted:
             return Candidate(action.copy(), None, 0.0, None, "rehearsed")
-        last = self.last_context(s, action)
-        y = self.reality.predict_one(last)
-        sensation = y[self.n_actions + self.n_internal_actions :]
-        key = self.reality.retrieve(last, 1)[0].id
-        return Candidate(action.copy(), key, self.values.worth(key, sensation), sensation,
-                         "rehearsed")  # fmt: skip
+        rehearsed = self.last_context(s, action)
+        sensation = self.reality.predict_one(rehearsed)[self.n_actions + self.n_internal_actions :]
+        match = self.reality.retrieve(rehearsed, 1)[0]
+        taken = np.max(np.abs(match.x[-self.n_actions :] - action)) <= self.action_radius
+        key = match.id if taken else None
+        value = self.values.worth(key, sensation) if taken else self.values.worth(None, sensation)
+        return Candidate(action.copy(), key, value, sensation, "rehearsed")
 
     def choose(
         self, cands: Sequence[Candidate], primed
@@ -291,6 +292,13 @@ class SensorimotorSystem:
             self.values.observe(chosen.key)
         return chosen, primed
 
+    def new_episode(self) -> None:
+        """The next sensation is not the consequence of the last action (the teacher carried
+        the robot elsewhere): the pending primed-sensation update and the history are dropped,
+        so R does not learn a transition that never happened."""
+        self._pending = None
+        self._history.clear()
+
     # -- the cycle --------------------------------------------------------------------------------
 
     def step(
@@ -313,13 +321,17 @@ class SensorimotorSystem:
         s = self.sense(x, learn)
         last = self.last_context(s)
         if learn and self._pending is not None:  # the primed sensation has arrived
-            self.reality.learn_one(self._pending[0], np.concatenate([self._pending[1], s]))
+            rehearsed, prefix = self._pending
+            self.reality.learn_one(rehearsed, np.concatenate([prefix, s]))
+            self.values.observe(self.reality.retrieve(rehearsed, 1)[0].id)
+        rewarded = False
         if reward is not None and learn:
             self.values.reward(reward)
+            rewarded = True
         if feel and learn:
-            self.values.feel(feel)
+            rewarded = bool(self.values.feel(feel)) or rewarded
         cands, primed = self.candidates(s, last)
-        if learn and cands:
+        if learn and cands and not rewarded:
             self.values.propagate(max(c.value for c in cands))
         chosen, thrust = self.choose(cands, primed)
         far = self.priming.prime(last) if self.priming is not None else None
@@ -370,14 +382,12 @@ class SensorimotorSystem:
         if self.priming is not None:
             self.priming.learn(last, np.concatenate([s, y]))
         key = chosen.key if chosen is not None and not imposed else None
-        if self.internal:  # R learns when the primed sensation arrives, next cycle
-            rehearsed = self.last_context(s, y)
-            self._pending = (rehearsed, np.concatenate([y, internal]))
-            if key is None and self._fitted:
-                key = self.reality.retrieve(rehearsed, 1)[0].id
-        elif imposed or self.self_training:
+        if self.internal:  # R learns, and V queues, when the primed sensation arrives
+            self._pending = (self.last_context(s, y), np.concatenate([y, internal]))
+            return
+        if imposed or self.self_training:
             self.reality.learn_one(last, np.concatenate([y, internal]))
-            key = self._remember(last, y)
+            key = self._remember(last, y) if self.repertoire is not None else None
         if key is not None:
             self.values.observe(key)
 
@@ -391,7 +401,7 @@ class SensorimotorSystem:
         key = self._key(proto, y)
         entries = self.lists.setdefault(proto, [])
         if key is None:
-            entries.append(Entry(y.copy(), None))
+            entries.append(Entry(y.copy()))
             return (proto, len(entries) - 1)
         entries[key[1]].n += 1
         return key
