@@ -14,9 +14,11 @@ Choices where 3.5.6 is open, each said once here:
   or becomes a new one; untried repertoire actions are candidates of value 0 (novelty); ties
   are broken at random. Without a repertoire (a continuous effector, a label), the candidates
   are the k nearest prototypes of R and their stored actions, and R's own estimate stands
-  unless one is better valued (eq. 4.3): values that do not discriminate change nothing. A Type-4 agent rehearses every repertoire action instead: the action
-  is sensed by the internal sensor S_i3, R primes the sensation that would follow, and the
-  value of a candidate adds the innate value of that primed sensation (``ValueSystem.judge``).
+  unless one is better valued (eq. 4.3): values that do not discriminate change nothing.
+* A Type-4 agent rehearses every repertoire action instead: the held action is sensed by the
+  internal sensor S_i3, R primes the sensation that would follow, and the candidate's value
+  is the innate value of that primed sensation (``ValueSystem.judge``) plus the learned value
+  of the matched prototype if that prototype holds this very action.
 * Step 9 updates R with the executed primed context on every cycle (``self_training``) or only
   with imposed actions (the navigator of chapter 5, whose own actions would teach it nothing).
   A primed sensation is learned one cycle late, when the sensation it predicts arrives.
