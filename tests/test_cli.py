@@ -430,3 +430,22 @@ def test_experiment_over_seeds_writes_each_and_their_summary(tmp_path):
     assert doc["range"]["f_time"] == [min(values), max(values)]
     bad = runner.invoke(app, ["experiment", "planner-costs", "--seeds", "0"])
     assert bad.exit_code == 2 and "--seeds: must be at least 1" in bad.output
+
+
+def test_experiment_architecture_types_quick_measures_each_claim(tmp_path):
+    out = tmp_path / "at"
+    result = runner.invoke(app, ["experiment", "architecture-types", "--quick", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    m = json.loads((out / "results.json").read_text())["metrics"]
+    # Theorem 3.3.1 where its premise holds (a background wider than the classes) ...
+    assert (
+        m["theorem.spread3.type2.accuracy_at_100"]
+        > m["theorem.spread3.type1.accuracy_at_100"] + 0.3
+    )
+    # ... and not where it does not: Type-1 is as good once the background is as narrow
+    assert m["theorem.spread1.type1.accuracy_at_100"] >= m["theorem.spread1.type2.accuracy_at_100"]
+    assert m["rehearsal.type4.bumps"] < m["rehearsal.type2.bumps"] / 3
+    assert m["delayed.queue6.learned_share"] == 1.0 and m["delayed.queue1.learned_share"] == 0.0
+    assert m["levels.two.accuracy_at_200"] > m["levels.one.accuracy_at_200"]
+    for plot in ("theorem", "rehearsal", "delayed", "levels"):
+        assert (out / f"{plot}.png").stat().st_size > 10_000

@@ -117,6 +117,18 @@ def test_the_priming_mapping_learns_the_context_horizon_frames_ahead():
         PrimingMapping(0)
 
 
+def test_attending_the_far_primed_context_acts_horizon_frames_ahead():
+    """F learns (sensation, action) ``horizon`` frames on; the internal action ``far`` gives
+    the motor mapping that action instead of the near one."""
+    s = SensorimotorSystem(1, 1, priming=PrimingMapping(2, IHDRRegressor(vq_radius=0.0)))
+    for t in range(60):  # a rhythm of four frames, each with its own taught action
+        s.step([t % 4 / 4], action=[float(t % 4)])
+    near, ahead = s.step([0.0], learn=False), s.step([0.0], far=True, learn=False)
+    assert near.action[0] == pytest.approx(0.0, abs=0.05)
+    assert ahead.chosen.source == "far" and ahead.action[0] == pytest.approx(2.0, abs=0.05)
+    assert ahead.chosen.sensation[0] == pytest.approx(0.5, abs=0.05)
+
+
 def test_the_mental_cycle_keeps_its_period_and_counts_overruns():
     now = [0.0]
     slept = []

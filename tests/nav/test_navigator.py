@@ -187,3 +187,12 @@ def test_a_brain_with_a_reach_senses_nothing_beyond_it(tmp_path):
     assert Brain.load(tmp_path / "cut.dav").reach == 2.0
     with pytest.raises(ValueError, match="reach must be a positive distance, got -1"):
         Brain(reach=-1.0)
+
+
+def test_the_brain_is_a_type_3_system_of_the_architectures_parts():
+    from dav.learn.architecture import PARTS
+
+    brain = Brain()
+    assert brain.mind.parts == PARTS[3]  # R (the tree), V, T (attention), M (the release gate)
+    assert brain.mind.reality is brain.tree and brain.mind.values is brain.values
+    assert Brain(attention=None).mind.parts == PARTS[3] - {"T"}  # the raw scan: no selection

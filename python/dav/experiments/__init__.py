@@ -4,6 +4,7 @@ Each module holds one experiment as ``run(ctx) -> Report`` (see :mod:`.runner`).
 """
 
 from dav.experiments import (
+    architecture_types,
     attention,
     barn,
     base_circle,
@@ -17,6 +18,7 @@ from dav.experiments import (
 )
 
 EXPERIMENTS = {
+    "architecture-types": architecture_types.run,
     "attention": attention.run,
     "barn": barn.run,
     "base-circle": base_circle.run,

@@ -312,14 +312,16 @@ class SensorimotorSystem:
         hold: bool | None = None,
         reward: float | None = None,
         feel: dict[str, float] | None = None,
+        far: bool = False,
         learn: bool = True,
     ) -> Step:
         """One mental cycle (steps 2-13 of 3.5.6) on the sensation ``x``.
 
         ``action``, ``attention`` and ``hold`` are a teacher's imposed external action,
         attention choice and gate-keeper action (supervised override, step 9); ``reward`` and
-        the internal sensors' readings ``feel`` judge what was done last cycle. ``learn=False``
-        performs without learning anything (a test frame)."""
+        the internal sensors' readings ``feel`` judge what was done last cycle. ``far`` is the
+        internal action of step 8 that gives the motor mapping the far primed context (F's)
+        instead of the near one. ``learn=False`` performs without learning (a test frame)."""
         s = self.sense(x, learn)
         last = self.last_context(s)
         if learn and self._pending is not None:  # the primed sensation has arrived
@@ -336,7 +338,10 @@ class SensorimotorSystem:
         if learn and cands and not rewarded:
             self.values.propagate(max(c.value for c in cands))
         chosen, thrust = self.choose(cands, primed)
-        far = self.priming.prime(last) if self.priming is not None else None
+        primed_far = self.priming.prime(last) if self.priming is not None else None
+        if far and primed_far is not None:  # F's output is (sensation, action) ahead
+            n = self.n_sensed
+            chosen = Candidate(primed_far[n:].copy(), None, 0.0, primed_far[:n].copy(), "far")
         y = None if chosen is None else chosen.action
         imposed = action is not None
         if imposed:
@@ -358,7 +363,7 @@ class SensorimotorSystem:
         self._last = last
         self.cycle += 1
         attending = self.attending if self.attention is not None else None
-        return Step(self.cycle - 1, last, y, chosen, thrust, attending, far, imposed, primed)
+        return Step(self.cycle - 1, last, y, chosen, thrust, attending, primed_far, imposed, primed)
 
     def _internal_actions(self, last, attention, hold) -> np.ndarray:
         """Internal actions: the imposed ones, or those R primes for l(t)."""
