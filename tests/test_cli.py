@@ -444,6 +444,7 @@ def test_experiment_architecture_types_quick_measures_each_claim(tmp_path):
     )
     # ... and not where it does not: Type-1 is as good once the background is as narrow
     assert m["theorem.spread1.type1.accuracy_at_100"] >= m["theorem.spread1.type2.accuracy_at_100"]
+    assert m["theorem.spread3.type2.saccades_kept"] >= 0.95  # its own saccade, not the teacher's
     assert m["rehearsal.type4.bumps"] < m["rehearsal.type2.bumps"] / 3
     assert m["delayed.queue6.learned_share"] == 1.0 and m["delayed.queue1.learned_share"] == 0.0
     assert m["levels.two.accuracy_at_200"] > m["levels.one.accuracy_at_200"]

@@ -70,7 +70,7 @@ def theorem_trial(
     squares = AttentionSelector(2 * D, [range(D), range(D, 2 * D)])
     agent = build(1, 2 * D, M) if kind == 1 else build(2, 2 * D, M, attention=squares)
     test = [frame() for _ in range(tests)]
-    curve, taught = {}, 0
+    curve, taught, saccades = {}, 0, []
     for n in checkpoints:
         for _ in range(n - taught):
             x, c, square = frame()
@@ -81,16 +81,22 @@ def theorem_trial(
                     lesson = eye[c] if fixation == square else np.zeros(M)
                     agent.step(x, action=lesson, attention=1 - fixation)
         taught = n
-        curve[n] = float(np.mean([_classify(agent, kind, x) == c for x, c, _ in test]))
-    return curve
+        answers = [_classify(agent, kind, x) for x, _, _ in test]
+        curve[n] = float(np.mean([a == c for (a, _), (_, c, _) in zip(answers, test, strict=True)]))
+        saccades = [s for _, s in answers]
+    return curve, float(np.mean(saccades))
 
 
-def _classify(agent, kind: int, x) -> int:
-    """Type-1's label; Type-2's from the fixation (its own saccade) that answers the loudest."""
+def _classify(agent, kind: int, x) -> tuple[int, float]:
+    """Type-1's label; Type-2's from the fixation (its own saccade) that answers the loudest,
+    with the share of its two fixations after which it chose the other square."""
     if kind == 1:
-        return int(np.argmax(agent.step(x, learn=False).action))
-    answers = [agent.step(x, learn=False).action for _ in range(2)]
-    return int(np.argmax(max(answers, key=np.max)))
+        return int(np.argmax(agent.step(x, learn=False).action)), 1.0
+    steps = [agent.step(x, learn=False) for _ in range(2)]
+    moved = np.mean(
+        [s.attention != s.context.nonzero()[0][0] // D for s in steps if s.context.any()]
+    )
+    return int(np.argmax(max((s.action for s in steps), key=np.max))), float(moved)
 
 
 # -- rehearsal -------------------------------------------------------------------------------
@@ -217,13 +223,17 @@ def run(ctx: Context) -> Report:
         task = bar.add_task("theorem 3.3.1", total=4 * trials)
         for spread in (1.0, 3.0):
             for kind in (1, 2):
-                runs = []
-                for i, s in enumerate(seeds):
-                    runs.append(theorem_trial([*s, 1, int(spread)], kind, spread, checkpoints))
+                runs, saccades = [], []
+                for s in seeds:
+                    curve, kept = theorem_trial([*s, 1, int(spread)], kind, spread, checkpoints)
+                    runs.append(curve)
+                    saccades.append(kept)
                     bar.advance(task)
                 mean = {n: float(np.mean([r[n] for r in runs])) for n in checkpoints}
                 curves[spread, kind] = mean
                 tag = f"theorem.spread{spread:g}.type{kind}"
+                if kind == 2:
+                    metrics[f"{tag}.saccades_kept"] = float(np.mean(saccades))
                 metrics[f"{tag}.accuracy_at_{checkpoints[-1]}"] = mean[checkpoints[-1]]
                 metrics[f"{tag}.accuracy_at_20"] = mean[20]
                 metrics[f"{tag}.examples_to_0.9"] = _first_reaching(mean, 0.9)
