@@ -98,5 +98,6 @@ def test_a_file_of_another_payload_layout_is_refused_naming_both_versions(tmp_pa
     meta["payload_version"] = 99
     path = tmp_path / "future.dav"
     persist.save(path, "IHDRRegressor", meta, payload)
-    with pytest.raises(persist.BrainFileError, match=r"future.dav: .*version 99.*reads version 1"):
+    want = rf"future.dav: .*version 99.*reads version {_core.IHDR_FORMAT_VERSION}"
+    with pytest.raises(persist.BrainFileError, match=want):
         IHDRRegressor.load(path)

@@ -26,6 +26,16 @@
 //!   (A.6) and the merge test of vector quantisation work in the subspace: merging in the
 //!   input space keeps every sample of a stream with irrelevant noisy inputs (100,000
 //!   prototypes of 100,000 on 100d-cross, at twice the time per sample).
+//! * An averaging merge (not `replace_outputs`) also needs the outputs within sigma_y: a
+//!   sample near a prototype in the subspace whose output differs by more reveals a direction
+//!   the subspace lacks, and averaging would hide it and keep the leaf from growing to find it.
+//! * Inputs that do not matter (`split::subspace_directions`): a node's subspace adds the axes
+//!   of the inputs whose spread differs between output slices of its prototypes (sliced
+//!   average variance estimation, found where the centre differences of the cross function
+//!   coincide) and inherits its parent's; centre differences that lie in inputs the output
+//!   does not depend on are dropped or cut.
+//! * Below the root, the input part of a cluster distance (A.1) is measured in the parent's
+//!   subspace, so that irrelevant inputs do not decide the clusters.
 
 mod leaf;
 mod params;
@@ -77,7 +87,7 @@ pub struct TreeStats {
 
 /// The layout of [`Tree::to_bytes`]; raised whenever a serialised field changes, so that a
 /// file of another layout is refused by its number instead of misread.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Tree {
@@ -245,23 +255,25 @@ impl Tree {
         let p = &self.params;
         let node = &mut self.nodes[leaf];
         // Steps 3-4: the nearest cluster, or a new one (see module docs).
-        match nearest_cluster(&node.clusters, x, y, scales) {
+        match nearest_cluster(&node.clusters, x, &u, y, scales) {
             Some((m, dist)) if node.clusters.len() >= p.q || dist <= p.new_cluster_distance => {
-                node.clusters[m].update(x, y, &sched)
+                node.clusters[m].update(x, &u, y, &sched)
             }
-            _ => node.clusters.push(Cluster {
-                x: x.to_vec(),
-                y: y.to_vec(),
-                n: 1,
-            }),
+            _ => node.clusters.push(Cluster::new(x, &u, y)),
         }
         // Step 2 with incremental vector quantisation.
         let Kind::Leaf { protos, retry_at } = &mut node.kind else {
             unreachable!()
         };
         let radius = p.vq_radius * scales.sigma_x;
+        // An averaging merge also needs outputs within sigma_y: a sample near a prototype in
+        // the subspace whose output differs by more shows a direction the subspace lacks, and
+        // averaging the two would hide it (and keep the leaf from ever growing to find it).
+        let alike = |protos: &Prototypes, i: usize| {
+            p.replace_outputs || dist2(y, protos.y(i)) <= scales.sigma_y * scales.sigma_y
+        };
         match protos.nearest_projected(x, &u) {
-            Some((i, d2)) if d2 <= radius * radius => {
+            Some((i, d2)) if d2 <= radius * radius && alike(protos, i) => {
                 protos.merge(i, x, y, &u, &sched, p.replace_outputs)
             }
             _ => {
@@ -289,7 +301,10 @@ impl Tree {
         if node.clusters.len() < 2 {
             return put_off(self);
         }
-        let Some(mut split) = Split::from_leaf(&node.clusters, protos, scales, &self.params) else {
+        let inherited = self.parent_of(id).map_or(&[][..], |s| &s.axes[..]);
+        let Some(mut split) =
+            Split::from_leaf(&node.clusters, protos, scales, &self.params, inherited)
+        else {
             return put_off(self);
         };
         let q = node.clusters.len();
@@ -317,18 +332,14 @@ impl Tree {
         for g in groups {
             let mut clusters: Vec<Cluster> = Vec::new();
             for i in 0..g.len() {
-                match nearest_cluster(&clusters, g.x(i), g.y(i), scales) {
+                match nearest_cluster(&clusters, g.x(i), g.u(i), g.y(i), scales) {
                     Some((m, dist))
                         if clusters.len() >= self.params.q
                             || dist <= self.params.new_cluster_distance =>
                     {
-                        clusters[m].update(g.x(i), g.y(i), &self.params.amnesic)
+                        clusters[m].update(g.x(i), g.u(i), g.y(i), &self.params.amnesic)
                     }
-                    _ => clusters.push(Cluster {
-                        x: g.x(i).to_vec(),
-                        y: g.y(i).to_vec(),
-                        n: 1,
-                    }),
+                    _ => clusters.push(Cluster::new(g.x(i), g.u(i), g.y(i))),
                 }
             }
             children.push(self.nodes.len());
@@ -342,6 +353,14 @@ impl Tree {
             });
         }
         self.nodes[id].kind = Kind::Internal { split, children };
+    }
+
+    /// The split of the node whose child `id` is.
+    fn parent_of(&self, id: usize) -> Option<&Split> {
+        self.nodes.iter().find_map(|n| match &n.kind {
+            Kind::Internal { split, children } if children.contains(&id) => Some(split),
+            _ => None,
+        })
     }
 
     fn leaf_protos(&self, id: usize) -> &Prototypes {
@@ -687,9 +706,9 @@ mod tests {
             replace_outputs,
             ..Default::default()
         };
-        for (replace, expected) in [(true, 7.0), (false, 0.5 * (1.0 + 7.0))] {
+        for (replace, expected) in [(true, 1.2), (false, 0.5 * (1.0 + 1.2))] {
             let mut t = Tree::new(1, 1, params(replace)).unwrap();
-            for (x, y) in [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.001, 7.0)] {
+            for (x, y) in [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.001, 1.2)] {
                 t.add_pattern(&[x], &[y]).unwrap();
             }
             let p = t.retrieve(&[0.0], 5).unwrap();
@@ -698,6 +717,57 @@ mod tests {
                 (p[0].y[0] - expected).abs() < 1e-12,
                 "{replace}: {}",
                 p[0].y[0]
+            );
+        }
+    }
+
+    #[test]
+    fn the_root_finds_the_one_input_an_even_function_depends_on() {
+        // y = exp(-10 x0^2) of x0 alone; x1..x20 as wide as x0 and irrelevant (Weyl sequences
+        // of the square roots of the primes): the y-clusters share their x-centres, so only
+        // the spread of x0 tells the slices apart.
+        let primes = [
+            2.0f64, 3., 5., 7., 11., 13., 17., 19., 23., 29., 31., 37., 41., 43., 47., 53., 59.,
+            61., 67., 71., 73.,
+        ]; // fmt: skip
+        let mut t = Tree::new(21, 1, IhdrParams::default()).unwrap();
+        for i in 0..600 {
+            let x: Vec<f64> = primes
+                .iter()
+                .map(|p| 2.0 * ((i as f64 + 0.5) * p.sqrt()).fract() - 1.0)
+                .collect();
+            t.add_pattern(&x, &[(-10.0 * x[0] * x[0]).exp()]).unwrap();
+        }
+        let Kind::Internal { split, .. } = &t.nodes[0].kind else {
+            panic!("the root must have split")
+        };
+        assert_eq!(split.axes, vec![0]);
+        let d = t.dim_x;
+        for r in 0..split.k {
+            let row = &split.basis[r * d..(r + 1) * d];
+            let off: f64 = row[1..].iter().map(|v| v * v).sum();
+            assert!(off < 1e-12, "row {r} leans on irrelevant inputs: {off}");
+        }
+    }
+
+    #[test]
+    fn an_averaging_merge_needs_outputs_within_sigma_y() {
+        for (replace, kept) in [(false, 4), (true, 3)] {
+            let params = IhdrParams {
+                vq_radius: 0.1,
+                replace_outputs: replace,
+                ..Default::default()
+            };
+            let mut t = Tree::new(1, 1, params).unwrap();
+            // sigma_y of this stream is about 3: an output 6 away from its neighbour's is
+            // kept apart by averaging (a direction the inputs do not show), replaced by a teacher
+            for (x, y) in [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.001, 7.0)] {
+                t.add_pattern(&[x], &[y]).unwrap();
+            }
+            assert_eq!(
+                t.retrieve(&[0.0], 5).unwrap().len(),
+                kept,
+                "replace {replace}"
             );
         }
     }

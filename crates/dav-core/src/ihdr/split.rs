@@ -9,28 +9,46 @@ use crate::linalg::{cholesky, dist2, dot, forward_solve, gram_schmidt};
 use super::leaf::Prototypes;
 use super::params::IhdrParams;
 
-/// A cluster in the augmented space X x Y: its x-centre c_i, y-centre y-bar_i and visits n.
+/// A cluster in the augmented space X x Y: its x-centre c_i, y-centre y-bar_i and visits n,
+/// and its centre in the parent's discriminant subspace (empty at the root).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Cluster {
     pub x: Vec<f64>,
+    pub u: Vec<f64>,
     pub y: Vec<f64>,
     pub n: u64,
 }
 
 impl Cluster {
-    /// Eq. A.1: w_x |x - c_i| / sigma_x + w_y |y - y_i| / sigma_y.
-    pub fn distance(&self, x: &[f64], y: &[f64], w_x: f64, sigma_x: f64, sigma_y: f64) -> f64 {
-        let dx = dist2(x, &self.x).sqrt() / sigma_x;
-        let dy = dist2(y, &self.y).sqrt() / sigma_y;
-        w_x * dx + (1.0 - w_x) * dy
+    pub fn new(x: &[f64], u: &[f64], y: &[f64]) -> Cluster {
+        Cluster {
+            x: x.to_vec(),
+            u: u.to_vec(),
+            y: y.to_vec(),
+            n: 1,
+        }
     }
 
-    /// Eq. A.3: amnesic update of both centres.
-    pub fn update(&mut self, x: &[f64], y: &[f64], schedule: &Amnesic) {
+    /// Eq. A.1: w_x |x - c_i| / sigma_x + w_y |y - y_i| / sigma_y, the input part measured
+    /// in the parent's subspace below the root (a deviation: in the whole input space,
+    /// inputs the output does not depend on would decide the clusters, and the subspace is
+    /// where the parent found the inputs that matter).
+    pub fn distance(&self, x: &[f64], u: &[f64], y: &[f64], s: Scales) -> f64 {
+        let dx = if self.u.is_empty() {
+            dist2(x, &self.x)
+        } else {
+            dist2(u, &self.u)
+        };
+        let dy = dist2(y, &self.y).sqrt() / s.sigma_y;
+        s.w_x * dx.sqrt() / s.sigma_x + (1.0 - s.w_x) * dy
+    }
+
+    /// Eq. A.3: amnesic update of the centres.
+    pub fn update(&mut self, x: &[f64], u: &[f64], y: &[f64], schedule: &Amnesic) {
         self.n += 1;
         let (a, b) = schedule.weights(self.n);
-        for (c, xi) in self.x.iter_mut().zip(x) {
-            *c = a * *c + b * xi;
+        for (c, v) in self.x.iter_mut().zip(x).chain(self.u.iter_mut().zip(u)) {
+            *c = a * *c + b * v;
         }
         for (c, yi) in self.y.iter_mut().zip(y) {
             *c = a * *c + b * yi;
@@ -46,16 +64,18 @@ pub struct Scales {
     pub sigma_y: f64,
 }
 
-/// Index and distance of the cluster nearest to (x, y) by eq. A.1.
+/// Index and distance of the cluster nearest to (x, y) by eq. A.1 (u: x in the parent's
+/// subspace).
 pub fn nearest_cluster(
     clusters: &[Cluster],
     x: &[f64],
+    u: &[f64],
     y: &[f64],
     s: Scales,
 ) -> Option<(usize, f64)> {
     clusters
         .iter()
-        .map(|c| c.distance(x, y, s.w_x, s.sigma_x, s.sigma_y))
+        .map(|c| c.distance(x, u, y, s))
         .enumerate()
         .min_by(|a, b| a.1.total_cmp(&b.1))
 }
@@ -74,6 +94,9 @@ pub struct Split {
     pub means: Vec<Vec<f64>>,
     pub chol: Vec<Vec<f64>>,
     pub log_det: Vec<f64>,
+    /// The input coordinates taken as axes of the subspace (`spread_axes`), inherited by the
+    /// children's splits.
+    pub axes: Vec<usize>,
 }
 
 impl Split {
@@ -106,7 +129,8 @@ impl Split {
         best.0
     }
 
-    /// Steps 5-7 and the discriminants of step 9, computed once when a leaf spawns.
+    /// Steps 5-7 and the discriminants of step 9, computed once when a leaf spawns;
+    /// `inherited` are the input axes of the parent's split (see `subspace_directions`).
     ///
     /// Deviation from the incremental step 7, documented in `ihdr`: the subspace and the
     /// covariances Gamma_i are computed at spawn time from the leaf's clusters and prototypes
@@ -119,20 +143,23 @@ impl Split {
         protos: &Prototypes,
         s: Scales,
         p: &IhdrParams,
+        inherited: &[usize],
     ) -> Option<Split> {
         let total: f64 = clusters.iter().map(|c| c.n as f64).sum();
         let d = protos.dim_x;
+        let q = clusters.len();
         let mut center = vec![0.0; d];
         for c in clusters {
             for (m, xi) in center.iter_mut().zip(&c.x) {
                 *m += c.n as f64 * xi / total;
             }
         }
-        let q = clusters.len();
         let assigned: Vec<usize> = (0..protos.len())
-            .map(|i| nearest_cluster(clusters, protos.x(i), protos.y(i), s).map(|(m, _)| m))
+            .map(|i| {
+                nearest_cluster(clusters, protos.x(i), protos.u(i), protos.y(i), s).map(|(m, _)| m)
+            })
             .collect::<Option<_>>()?;
-        let diffs = denoised_differences(clusters, &center, protos, &assigned, p.denoise);
+        let (diffs, axes) = subspace_directions(clusters, &center, protos, &assigned, p, inherited);
         let rows = gram_schmidt(&diffs, 1e-8);
         let k = rows.len();
         if k == 0 {
@@ -140,6 +167,7 @@ impl Split {
         }
         let offset = rows.iter().map(|r| dot(r, &center)).collect();
         let mut split = Split {
+            axes,
             center,
             basis: rows.concat(),
             offset,
@@ -229,6 +257,84 @@ impl Split {
     }
 }
 
+/// The vectors that span a node's discriminant subspace (step 6), and the input axes among
+/// them: the centre differences of its clusters, cleaned of inputs that do not matter, and the
+/// axes of the inputs the output depends on.
+///
+/// Deviation from appendix A, for inputs that do not matter (issue 17): the centre
+/// differences alone span a subspace of noise when many inputs are irrelevant and as wide as
+/// the relevant ones, and miss an even function's inputs altogether (the cross's y-clusters
+/// share their x-centres). So:
+///
+/// * an input is *relevant* when the leaf's prototypes, sliced by their outputs, differ in
+///   its mean or its spread (`SliceMoments`), or when an ancestor found it so (`inherited`);
+///   each relevant input whose spread differs joins the subspace as an axis, up to q - 1
+///   new ones a node, and a node's axes are inherited by its children's splits;
+/// * a centre difference is kept only if most of it lies in inputs whose centres really
+///   differ (`denoised_differences`) and, at the root, where the clusters were formed in the
+///   whole input space and so differ in any input by construction, that are also relevant;
+/// * when the inputs neither relevant nor really different, and spread at least a tenth as
+///   widely as the widest that are, outnumber those that are, they are cut from the kept
+///   differences: each is floored, not zeroed, by the denoising, and many floored noises
+///   would outweigh the signal. With few inputs, or irrelevant ones of small spread, the
+///   differences stay as the denoising left them.
+fn subspace_directions(
+    clusters: &[Cluster],
+    center: &[f64],
+    protos: &Prototypes,
+    assigned: &[usize],
+    p: &IhdrParams,
+    inherited: &[usize],
+) -> (Vec<Vec<f64>>, Vec<usize>) {
+    let d = center.len();
+    let slices = SliceMoments::new(clusters, protos);
+    let spreads = slices.differing_spreads();
+    let mut relevant = slices.differing_means();
+    spreads
+        .iter()
+        .chain(inherited)
+        .for_each(|&j| relevant[j] = true);
+    let (mut diffs, real, spread) =
+        denoised_differences(clusters, center, protos, assigned, p.denoise);
+    let at_root = protos.dim_u == 0;
+    diffs.retain(|df| {
+        let signal: f64 = (0..d)
+            .filter(|&j| real[j] && (relevant[j] || !at_root))
+            .map(|j| df[j] * df[j])
+            .sum();
+        signal >= 0.5 * dot(df, df)
+    });
+    let keep: Vec<bool> = (0..d).map(|j| real[j] || relevant[j]).collect();
+    let widest = (0..d)
+        .filter(|&j| keep[j])
+        .map(|j| spread[j])
+        .fold(0.0, f64::max);
+    let loud: Vec<usize> = (0..d)
+        .filter(|&j| !keep[j] && spread[j] > 0.1 * widest)
+        .collect();
+    if loud.len() > keep.iter().filter(|&&k| k).count() {
+        for df in diffs.iter_mut() {
+            loud.iter().for_each(|&j| df[j] = 0.0);
+        }
+    }
+    let mut axes = inherited.to_vec();
+    let room = inherited.len() + clusters.len() - 1;
+    for j in spreads {
+        if axes.len() >= room {
+            break;
+        }
+        if !axes.contains(&j) {
+            axes.push(j);
+        }
+    }
+    diffs.extend(axes.iter().map(|&j| {
+        let mut e = vec![0.0; d];
+        e[j] = 1.0;
+        e
+    }));
+    (diffs, axes)
+}
+
 /// The least factor a coordinate is shrunk by (see `denoised_differences`).
 const FLOOR: f64 = 0.05;
 
@@ -251,13 +357,13 @@ fn denoised_differences(
     protos: &Prototypes,
     assigned: &[usize],
     strength: f64,
-) -> Vec<Vec<f64>> {
+) -> (Vec<Vec<f64>>, Vec<bool>, Vec<f64>) {
     let mut diffs: Vec<Vec<f64>> = clusters
         .iter()
         .map(|c| c.x.iter().zip(center).map(|(a, b)| a - b).collect())
         .collect();
     if strength == 0.0 || protos.is_empty() {
-        return diffs;
+        return (diffs, vec![true; center.len()], vec![0.0; center.len()]);
     }
     let d = center.len();
     let mut within = vec![0.0; d];
@@ -270,7 +376,13 @@ fn denoised_differences(
         }
     }
     let n: f64 = weight.iter().sum();
+    // A prototype of c merged samples deviates by about 1 / sqrt(c) of a sample's deviation,
+    // so c (x - c_m)^2 averaged over prototypes estimates a sample's variance W_j.
+    let per_sample = assigned.len() as f64;
     let q1 = (clusters.len() - 1) as f64;
+    // F_j = N B_j / ((q - 1) W_j) is about chi^2(q - 1) / (q - 1) under no real difference
+    let significant = chi2_upper(q1, d) / q1;
+    let mut real = vec![false; d];
     for j in 0..d {
         let between: f64 = diffs
             .iter()
@@ -278,7 +390,8 @@ fn denoised_differences(
             .map(|(df, w)| w * df[j] * df[j])
             .sum::<f64>()
             / n;
-        let noise = strength * q1 * (within[j] / n) / n;
+        let noise = strength * q1 * (within[j] / per_sample) / n;
+        real[j] = between * strength > significant * noise;
         let f = if between > 0.0 {
             (1.0 - noise / between).max(FLOOR)
         } else {
@@ -286,5 +399,159 @@ fn denoised_differences(
         };
         diffs.iter_mut().for_each(|df| df[j] *= f);
     }
-    diffs
+    let spread = within.iter().map(|w| w / per_sample).collect();
+    (diffs, real, spread)
+}
+
+/// The chance that any of a node's coordinates shows a difference between the output slices
+/// (of their means or of their spreads) where there is none.
+const FALSE_ALARM: f64 = 0.01;
+
+/// The value a chi^2 variable of `dof` degrees of freedom exceeds with probability
+/// FALSE_ALARM / `tests` (Bonferroni over a node's coordinates): Wilson and Hilferty's cube
+/// with the normal quantile bounded by sqrt(2 ln(tests / FALSE_ALARM)), a little high.
+fn chi2_upper(dof: f64, tests: usize) -> f64 {
+    let z = (2.0 * (tests as f64 / FALSE_ALARM).ln()).sqrt();
+    let h = 2.0 / (9.0 * dof);
+    dof * (1.0 - h + z * h.sqrt()).powi(3)
+}
+
+/// Which input coordinates the output depends on, from the leaf's prototypes sliced by their
+/// outputs: each prototype goes to the cluster whose y-centre is nearest its output, so that
+/// the slices, unlike the clusters of eq. A.1, owe nothing to the inputs. An input the output
+/// does not depend on has the same distribution in every slice; a relevant one differs in its
+/// mean (sliced inverse regression) or in its spread (sliced average variance estimation),
+/// and the spread is what an even function such as the cross changes: the slice of high
+/// outputs is narrow in x_1 where the slice of low ones is wide.
+///
+/// A prototype is the mean of the `c` samples merged into it, so its deviation from its
+/// slice's mean is counted as sqrt(c) times itself: under no dependence its variance is then
+/// that of one sample whatever c, and slices where merging is frequent (flat outputs) do not
+/// look narrow in inputs that do not matter.
+struct SliceMoments {
+    d: usize,
+    live: Vec<usize>,
+    /// samples and prototypes per slice
+    n: Vec<f64>,
+    p: Vec<f64>,
+    mean: Vec<f64>,
+    var: Vec<f64>,
+    fourth: Vec<f64>,
+}
+
+impl SliceMoments {
+    fn new(clusters: &[Cluster], protos: &Prototypes) -> SliceMoments {
+        let (q, d) = (clusters.len(), protos.dim_x);
+        let slice: Vec<usize> = (0..protos.len())
+            .map(|i| {
+                let y = protos.y(i);
+                (0..q)
+                    .min_by(|&a, &b| dist2(y, &clusters[a].y).total_cmp(&dist2(y, &clusters[b].y)))
+                    .unwrap_or(0)
+            })
+            .collect();
+        let (mut n, mut p) = (vec![0.0; q], vec![0.0; q]);
+        let mut mean = vec![0.0; q * d];
+        for (i, &m) in slice.iter().enumerate() {
+            let c = protos.count[i] as f64;
+            n[m] += c;
+            p[m] += 1.0;
+            for (acc, xi) in mean[m * d..(m + 1) * d].iter_mut().zip(protos.x(i)) {
+                *acc += c * xi;
+            }
+        }
+        let live: Vec<usize> = (0..q).filter(|&m| p[m] > 1.0).collect();
+        for &m in &live {
+            mean[m * d..(m + 1) * d].iter_mut().for_each(|v| *v /= n[m]);
+        }
+        let (mut var, mut fourth) = (vec![0.0; q * d], vec![0.0; d]);
+        for (i, &m) in slice.iter().enumerate() {
+            let c = protos.count[i] as f64;
+            for (j, xi) in protos.x(i).iter().enumerate() {
+                let e2 = c * (xi - mean[m * d + j]).powi(2);
+                var[m * d + j] += e2;
+                fourth[j] += e2 * e2;
+            }
+        }
+        for &m in &live {
+            var[m * d..(m + 1) * d].iter_mut().for_each(|v| *v /= p[m]);
+        }
+        let total: f64 = live.iter().map(|&m| p[m]).sum();
+        fourth.iter_mut().for_each(|v| *v /= total.max(1.0));
+        SliceMoments {
+            d,
+            live,
+            n,
+            p,
+            mean,
+            var,
+            fourth,
+        }
+    }
+
+    /// The pooled within-slice variance of one sample in coordinate j.
+    fn pooled(&self, j: usize) -> f64 {
+        let d = self.d;
+        let total: f64 = self.live.iter().map(|&m| self.p[m]).sum();
+        self.live
+            .iter()
+            .map(|&m| self.p[m] * self.var[m * d + j])
+            .sum::<f64>()
+            / total
+    }
+
+    /// Per coordinate: do the slices' means differ? F_j = (between / (L - 1)) / within, about
+    /// chi^2(L - 1) / (L - 1) where they do not.
+    fn differing_means(&self) -> Vec<bool> {
+        let d = self.d;
+        if self.live.len() < 2 {
+            return vec![false; d];
+        }
+        let total: f64 = self.live.iter().map(|&m| self.n[m]).sum();
+        let dof = (self.live.len() - 1) as f64;
+        let threshold = chi2_upper(dof, d) / dof;
+        (0..d)
+            .map(|j| {
+                let at = |m: usize| self.mean[m * d + j];
+                let grand: f64 = self.live.iter().map(|&m| self.n[m] * at(m)).sum::<f64>() / total;
+                let between: f64 = self
+                    .live
+                    .iter()
+                    .map(|&m| self.n[m] * (at(m) - grand).powi(2))
+                    .sum();
+                let within = self.pooled(j);
+                within > 0.0 && between / dof > threshold * within
+            })
+            .collect()
+    }
+
+    /// The coordinates whose spread differs between the slices, the most different first:
+    /// z_j = sum_m n_m (v_mj - v_j)^2 / (k_j - v_j^2), v_mj the variance in slice m, v_j and
+    /// k_j the pooled second and fourth central moments ((k_j - v_j^2) / n is the sampling
+    /// variance of a variance of n samples), about chi^2(L - 1) where the spreads are equal.
+    fn differing_spreads(&self) -> Vec<usize> {
+        let d = self.d;
+        if self.live.len() < 2 {
+            return Vec::new();
+        }
+        let threshold = chi2_upper((self.live.len() - 1) as f64, d);
+        let mut scored: Vec<(f64, usize)> = (0..d)
+            .filter_map(|j| {
+                let pooled = self.pooled(j);
+                let noise = self.fourth[j] - pooled * pooled;
+                if pooled <= 0.0 || noise <= 0.0 {
+                    return None;
+                }
+                let z: f64 = self
+                    .live
+                    .iter()
+                    .map(|&m| self.p[m] * (self.var[m * d + j] - pooled).powi(2))
+                    .sum::<f64>()
+                    / noise;
+                (z > threshold).then_some((z, j))
+            })
+            .collect();
+        scored.sort_by(|a, b| b.0.total_cmp(&a.0));
+        scored.into_iter().map(|(_, j)| j).collect()
+    }
 }
