@@ -33,11 +33,10 @@ from _report import report  # noqa: E402
 from dav.experiments import attention as at  # noqa: E402
 from dav.experiments.lessons import teach  # noqa: E402
 from dav.experiments.runner import Context  # noqa: E402
-from dav.learn import IHDRRegressor  # noqa: E402
 from dav.nav import presets  # noqa: E402
 from dav.nav.context import Context as ContextVector  # noqa: E402
 from dav.nav.drive import drive  # noqa: E402
-from dav.nav.navigator import Brain  # noqa: E402
+from dav.nav.navigator import Brain, navigator_tree  # noqa: E402
 from dav.nav.oracle import Oracle  # noqa: E402
 from dav.world import load_world  # noqa: E402
 from dav.world.sim import Simulator  # noqa: E402
@@ -70,7 +69,7 @@ def wander(world, starts, **episode) -> str:
 
 def taught(ctx, kind=Brain, velocity_weight=presets.VELOCITY_WEIGHT, teacher=None) -> Brain:
     brain = kind(
-        tree=IHDRRegressor(n_f=32, leaf_model="nn"),
+        tree=navigator_tree(n_f=32, leaf_model="nn"),
         attention=presets.THRESHOLD,
         context=ContextVector(weights={"v": velocity_weight}),
     )

@@ -22,9 +22,8 @@ import numpy as np  # noqa: E402
 from _report import report  # noqa: E402
 
 from dav.experiments import wall_following as wf  # noqa: E402
-from dav.learn import IHDRRegressor  # noqa: E402
 from dav.nav.context import Context  # noqa: E402
-from dav.nav.navigator import Brain  # noqa: E402
+from dav.nav.navigator import Brain, navigator_tree  # noqa: E402
 from dav.world import load_world  # noqa: E402
 
 SETTINGS = [(2.0, 1.0), (None, 1.0), (4.0, 1.0), (3.0, 0.0), (4.0, 0.0), (4.0, 0.2), (5.0, 0.0)]
@@ -32,7 +31,7 @@ SETTINGS = [(2.0, 1.0), (None, 1.0), (4.0, 1.0), (3.0, 0.0), (4.0, 0.0), (4.0, 0
 
 def brain(attention, velocity_weight) -> Brain:
     context = Context(weights={"v": velocity_weight, "theta": 0.0})
-    return Brain(tree=IHDRRegressor(replace_outputs=True), context=context, attention=attention)
+    return Brain(tree=navigator_tree(replace_outputs=True), context=context, attention=attention)
 
 
 def floor3(b: Brain, seed: int = 2) -> str:

@@ -8,10 +8,9 @@ import pytest
 from typer.testing import CliRunner
 
 from dav.cli import app
-from dav.learn import IHDRRegressor
 from dav.nav import presets
 from dav.nav.drive import drive
-from dav.nav.navigator import Brain
+from dav.nav.navigator import Brain, navigator_tree
 from dav.persist import BrainFileError
 from dav.world import parse_world
 from dav.world.laser import Laser
@@ -118,7 +117,7 @@ def test_while_settling_every_sample_is_recalled_with_the_statistics_of_now():
     # statistics of their moment (the brain's settling period switched off) do not.
     data = list(_samples(120))
     for settle, exact in ((200, True), (0, False)):
-        brain = Brain(tree=IHDRRegressor(n_f=16, leaf_model="nn"), settle=settle)
+        brain = Brain(tree=navigator_tree(n_f=16, leaf_model="nn"), settle=settle)
         if settle == 0:  # learn as if never settling: statistics move, nothing is rebuilt
             for scan, v, h, y in data:
                 _, z, _ = brain.features(scan, v, h)
@@ -134,7 +133,7 @@ def test_while_settling_every_sample_is_recalled_with_the_statistics_of_now():
 
 def test_after_settling_the_statistics_are_held_and_the_early_samples_dropped(tmp_path):
     data = list(_samples(60, seed=1))
-    brain = Brain(tree=IHDRRegressor(n_f=16, leaf_model="nn"), settle=40)
+    brain = Brain(tree=navigator_tree(n_f=16, leaf_model="nn"), settle=40)
     for scan, v, h, y in data[:30]:
         brain.learn_one(scan, v, h, y)
     assert not brain.settled and len(brain.early) == 30
@@ -151,7 +150,7 @@ def test_after_settling_the_statistics_are_held_and_the_early_samples_dropped(tm
 
 
 def test_a_bad_action_is_refused_and_nothing_learned_is_lost():
-    brain = Brain(tree=IHDRRegressor(n_f=16, leaf_model="nn"), settle=10)
+    brain = Brain(tree=navigator_tree(n_f=16, leaf_model="nn"), settle=10)
     data = list(_samples(5))
     for scan, v, h, y in data:
         brain.learn_one(scan, v, h, y)
@@ -170,8 +169,8 @@ def test_a_brain_with_a_reach_senses_nothing_beyond_it(tmp_path):
     open_room = np.linspace(3.0, 40.0, 361)
     other_room = np.full(361, 12.0)
     data = list(_samples(50, seed=2))
-    cut = Brain(tree=IHDRRegressor(n_f=16, leaf_model="nn"), settle=20, reach=2.0)
-    full = Brain(tree=IHDRRegressor(n_f=16, leaf_model="nn"), settle=20)
+    cut = Brain(tree=navigator_tree(n_f=16, leaf_model="nn"), settle=20, reach=2.0)
+    full = Brain(tree=navigator_tree(n_f=16, leaf_model="nn"), settle=20)
     for brain in (cut, full):
         for scan, v, h, y in data:
             brain.learn_one(scan, v, h, y)

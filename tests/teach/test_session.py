@@ -98,7 +98,7 @@ def test_replace_outputs_makes_an_imposed_action_override_the_stored_one():
     x = np.zeros(3)
     spread = np.array([[1.0, 0, 0], [-1.0, 0, 0], [0, 1.0, 0], [0, -1.0, 0]])
     for replace, expected in [(True, 9.0), (False, 5.0)]:
-        m = IHDRRegressor(vq_radius=0.2, replace_outputs=replace)
+        m = IHDRRegressor(vq_radius=0.2, replace_outputs=replace, relevance=False)  # as taught
         m.partial_fit(spread, np.zeros(4))
         m.learn_one(x, 1.0).learn_one(x + 1e-4, 9.0)
         assert m.retrieve(x, 1)[0].y[0] == pytest.approx(expected)

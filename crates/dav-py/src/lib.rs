@@ -225,6 +225,7 @@ fn ihdr_params(params: Option<&Bound<'_, PyDict>>) -> PyResult<IhdrParams> {
             "new_cluster_distance" => p.new_cluster_distance = value.extract().map_err(bad)?,
             "vq_radius" => p.vq_radius = value.extract().map_err(bad)?,
             "replace_outputs" => p.replace_outputs = value.extract().map_err(bad)?,
+            "relevance" => p.relevance = value.extract().map_err(bad)?,
             "denoise" => p.denoise = value.extract().map_err(bad)?,
             "n_q" => p.n_q = value.extract().map_err(bad)?,
             "lwr_neighbours" => p.lwr_neighbours = value.extract().map_err(bad)?,
@@ -286,6 +287,7 @@ impl IhdrCore {
         d.set_item("new_cluster_distance", p.new_cluster_distance)?;
         d.set_item("vq_radius", p.vq_radius)?;
         d.set_item("replace_outputs", p.replace_outputs)?;
+        d.set_item("relevance", p.relevance)?;
         d.set_item("denoise", p.denoise)?;
         d.set_item("leaf_model", leaf_model_name(p.leaf_model))?;
         d.set_item("n_q", p.n_q)?;

@@ -3,7 +3,9 @@
 Protocol: a stream of noisy samples is learned one by one, each predicted just before it is
 learned; the learning curve is the nMSE on the noise-free 41 x 41 grid at checkpoints, the time
 is the wall time of predict + learn per sample, and the leaf models (nearest neighbour vs
-locally weighted regression) are compared on 200d-cross.
+locally weighted regression) are compared on 200d-cross. Besides the thesis's irrelevant inputs
+(small, of N(0, 0.025^2) and N(0, 0.05^2)), 100d and 200d run with irrelevant inputs as wide as
+the relevant ones, uniform on [-1, 1] (issue 17), in rows of their own.
 """
 
 from __future__ import annotations
@@ -81,14 +83,19 @@ def _plot_surfaces(ctx: Context, yg, surfaces: dict) -> list:
 def run(ctx: Context) -> Report:
     n_train = 20_000 if ctx.quick else 100_000
     checkpoints = [c for c in CHECKPOINTS if c <= n_train]
-    runs = [(case, dim, "lwr") for case, dim in CASES.items()] + [("200d", 200, "nn")]
+    runs = [(case, dim, "lwr", "thesis") for case, dim in CASES.items()]
+    runs += [("200d", 200, "nn", "thesis")]
+    runs += [(case, dim, "lwr", "uniform") for case, dim in CASES.items() if dim > 2]
     curves, metrics, surfaces = {}, {}, {}
     with ctx.progress() as bar:
-        for case, dim, leaf in runs:
+        for case, dim, leaf, irrelevant in runs:
             label = f"{case}-cross" + (" (nearest-neighbour leaves)" if leaf == "nn" else "")
+            if irrelevant == "uniform":
+                label, case = f"{case}-cross, uniform irrelevant", f"{case}_uniform"
             task = bar.add_task(label, total=n_train)
-            X, y = make_cross(n_train, dim, rng=ctx.rng(dim))
-            Xg, yg = cross_grid(dim, rng=ctx.rng(10_000 + dim))
+            stream = 0 if irrelevant == "thesis" else 20_000  # the uniform runs' own streams
+            X, y = make_cross(n_train, dim, rng=ctx.rng(stream + dim), irrelevant=irrelevant)
+            Xg, yg = cross_grid(dim, rng=ctx.rng(stream + 10_000 + dim), irrelevant=irrelevant)
             model = IHDRRegressor(leaf_model=leaf)
             curve = learning_curve(
                 model, X, y, Xg, yg, checkpoints, lambda k, t=task: bar.advance(t, k)
@@ -107,9 +114,10 @@ def run(ctx: Context) -> Report:
             if case == "200d":
                 metrics["nmse_200d_lwr_leaves"] = final
                 surfaces["LWR leaves"] = model.predict(Xg)
+                grid_200d = yg
     metrics["n_train"] = n_train
     (ctx.out / "curves.json").write_text(json.dumps(curves, indent=1) + "\n")
-    plots = _plot_curves(ctx, curves) + _plot_surfaces(ctx, yg, surfaces)
+    plots = _plot_curves(ctx, curves) + _plot_surfaces(ctx, grid_200d, surfaces)
     thesis = {
         "nmse_2d": THESIS_NMSE_100K,
         "nmse_100d": THESIS_NMSE_100K,
@@ -119,7 +127,10 @@ def run(ctx: Context) -> Report:
         "us_per_sample_200d": 5000.0,
     }
     bound = "thesis: an upper bound, at 100k samples"
+    wide = "irrelevant inputs uniform on [-1, 1] (issue 17: <= 0.03)"
     notes = {f"nmse_{c}": bound for c in CASES} | {
+        "nmse_100d_uniform": wide,
+        "nmse_200d_uniform": wide,
         "nmse_200d_nn_leaves": "Fig. 3.16 b, at 100k samples",
         "nmse_200d_lwr_leaves": "Fig. 3.16 c, at 100k samples",
         "us_per_sample_200d": "thesis: ~500 s for 100k samples (2004 PC)",

@@ -63,6 +63,11 @@ class IHDRRegressor(PicklesCore, RegressorMixin, BaseEstimator):
     replace_outputs : bool
         A merged sample's output replaces the prototype's instead of being averaged into it
         (thesis 4.3.1: an imposed action overrides the one stored for a similar context).
+    relevance : bool
+        Find the inputs that matter from the stream: each node's subspace takes the axes of the
+        inputs whose spread differs between output slices of its prototypes and its parent's,
+        and drops centre differences in the others (issue 17; ``docs/ihdr.md``). False keeps
+        appendix A's subspaces of centre differences, as the chapter-5 navigator was tuned on.
     denoise : float
         Shrinkage of noisy coordinates of the cluster-centre differences before step 6; 0
         follows appendix A literally.
@@ -109,6 +114,7 @@ class IHDRRegressor(PicklesCore, RegressorMixin, BaseEstimator):
         new_cluster_distance: float = _DEFAULTS["new_cluster_distance"],
         vq_radius: float = _DEFAULTS["vq_radius"],
         replace_outputs: bool = _DEFAULTS["replace_outputs"],
+        relevance: bool = _DEFAULTS["relevance"],
         denoise: float = _DEFAULTS["denoise"],
         leaf_model: str = _DEFAULTS["leaf_model"],
         n_q: int = _DEFAULTS["n_q"],
@@ -125,6 +131,7 @@ class IHDRRegressor(PicklesCore, RegressorMixin, BaseEstimator):
         self.new_cluster_distance = new_cluster_distance
         self.vq_radius = vq_radius
         self.replace_outputs = replace_outputs
+        self.relevance = relevance
         self.denoise = denoise
         self.leaf_model = leaf_model
         self.n_q = n_q

@@ -34,6 +34,13 @@ from dav.nav.context import Context
 _KIND = "NavigatorBrain"
 
 
+def navigator_tree(**params) -> IHDRRegressor:
+    """A navigator's IHDR tree: appendix A's subspaces (``relevance=False``), with which the
+    chapter-5 experiments were run and their settings chosen; the subspaces that find the
+    inputs that matter (issue 17) wait for those experiments to be re-run with them."""
+    return IHDRRegressor(**({"relevance": False} | params))
+
+
 @dataclass
 class Brain:
     """What a navigator learns and saves: the tree, the context statistics, the attention
@@ -50,7 +57,7 @@ class Brain:
     With a ``reach`` the brain senses no reading beyond it (a longer one reads ``reach``).
     """
 
-    tree: IHDRRegressor = field(default_factory=IHDRRegressor)
+    tree: IHDRRegressor = field(default_factory=navigator_tree)
     context: Context = field(default_factory=Context)
     attention: float | None = 2.0  # T of eq. 5.5 (metres); None feeds the raw scan
     samples: int = 0
@@ -84,9 +91,9 @@ class Brain:
         are in ``docs/experiments/wall-following.md``).
         """
         if not loop:
-            return cls(tree=IHDRRegressor(replace_outputs=True))
+            return cls(tree=navigator_tree(replace_outputs=True))
         context = Context(weights={"v": 0.2, "theta": 0.0})
-        return cls(tree=IHDRRegressor(replace_outputs=True), context=context, attention=4.0)
+        return cls(tree=navigator_tree(replace_outputs=True), context=context, attention=4.0)
 
     def features(self, ranges: np.ndarray, velocity, heading: float):
         """(x, z, a): the context vector, the post-attentional scan and the attention vector.

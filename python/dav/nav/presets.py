@@ -7,9 +7,8 @@ Why each setting is what it is, with the ablations that chose it, is in
 
 from __future__ import annotations
 
-from dav.learn import IHDRRegressor
 from dav.nav.context import Context
-from dav.nav.navigator import Brain
+from dav.nav.navigator import Brain, navigator_tree
 from dav.nav.oracle import Oracle
 from dav.nav.planner import CostWeights, GridPlanner
 from dav.world.grid import rasterise
@@ -29,7 +28,7 @@ def new_brain(attention: float | None, reach: float | None = None) -> Brain:
     obstacle can be passed on either side) and a local regression would average the two ways
     into the obstacle; the thesis's retrieval likewise picks one primed context."""
     context = Context(weights={"v": VELOCITY_WEIGHT})
-    tree = IHDRRegressor(n_f=32, leaf_model="nn")
+    tree = navigator_tree(n_f=32, leaf_model="nn")
     return Brain(tree=tree, attention=attention, context=context, reach=reach)
 
 

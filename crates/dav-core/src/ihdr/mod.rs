@@ -26,16 +26,21 @@
 //!   (A.6) and the merge test of vector quantisation work in the subspace: merging in the
 //!   input space keeps every sample of a stream with irrelevant noisy inputs (100,000
 //!   prototypes of 100,000 on 100d-cross, at twice the time per sample).
-//! * An averaging merge (not `replace_outputs`) also needs the outputs within sigma_y: a
-//!   sample near a prototype in the subspace whose output differs by more reveals a direction
-//!   the subspace lacks, and averaging would hide it and keep the leaf from growing to find it.
-//! * Inputs that do not matter (`split::subspace_directions`): a node's subspace adds the axes
-//!   of the inputs whose spread differs between output slices of its prototypes (sliced
-//!   average variance estimation, found where the centre differences of the cross function
-//!   coincide) and inherits its parent's; centre differences that lie in inputs the output
-//!   does not depend on are dropped or cut.
-//! * Below the root, the input part of a cluster distance (A.1) is measured in the parent's
-//!   subspace, so that irrelevant inputs do not decide the clusters.
+//! * With `relevance` (the default; without it, appendix A's subspaces, as the chapter-5
+//!   navigator was tuned on), three deviations for inputs that do not matter (issue 17):
+//!   - a node's subspace adds the axes of the inputs whose spread differs between output
+//!     slices of its prototypes (sliced average variance estimation: the cross function's
+//!     y-clusters share their x-centres) and inherits its parent's; centre differences that
+//!     lie in inputs the output does not depend on are dropped or cut
+//!     (`split::subspace_directions`);
+//!   - below the root, the input part of a cluster distance (A.1) is measured in the
+//!     parent's subspace, so that irrelevant inputs do not decide the clusters; once the root
+//!     has split, the merge radius is relative to the spread in the root's subspace, not to
+//!     sigma_x, which wide irrelevant inputs inflate;
+//!   - an averaging merge (not `replace_outputs`) also needs the outputs within sigma_y: a
+//!     sample near a prototype in the subspace whose output differs by more reveals a
+//!     direction the subspace lacks, and averaging would hide it and keep the leaf from
+//!     growing to find it.
 
 mod leaf;
 mod params;
@@ -160,6 +165,7 @@ impl Tree {
     fn scales(&self) -> Scales {
         let floor = |s: f64| if s > 0.0 { s } else { 1.0 };
         Scales {
+            in_subspace: self.params.relevance,
             w_x: self.params.w_x,
             sigma_x: floor(self.spread_x.value.sqrt()),
             sigma_y: floor(self.spread_y.value.sqrt()),
@@ -251,6 +257,7 @@ impl Tree {
         self.spread_x.update(dist2(x, &self.mean_x.mean), &sched);
         self.spread_y.update(dist2(y, &self.mean_y.mean), &sched);
         let scales = self.scales();
+        let merge_scale = self.merge_scale(scales);
         let Reached { leaf, u, .. } = self.select_leaf(x);
         let p = &self.params;
         let node = &mut self.nodes[leaf];
@@ -265,12 +272,14 @@ impl Tree {
         let Kind::Leaf { protos, retry_at } = &mut node.kind else {
             unreachable!()
         };
-        let radius = p.vq_radius * scales.sigma_x;
+        let radius = p.vq_radius * merge_scale;
         // An averaging merge also needs outputs within sigma_y: a sample near a prototype in
         // the subspace whose output differs by more shows a direction the subspace lacks, and
         // averaging the two would hide it (and keep the leaf from ever growing to find it).
         let alike = |protos: &Prototypes, i: usize| {
-            p.replace_outputs || dist2(y, protos.y(i)) <= scales.sigma_y * scales.sigma_y
+            p.replace_outputs
+                || !p.relevance
+                || dist2(y, protos.y(i)) <= scales.sigma_y * scales.sigma_y
         };
         match protos.nearest_projected(x, &u) {
             Some((i, d2)) if d2 <= radius * radius && alike(protos, i) => {
@@ -284,6 +293,18 @@ impl Tree {
         // Step 8: spawn.
         if protos.len() > p.n_f && protos.len() >= *retry_at {
             self.spawn(leaf, scales);
+        }
+    }
+
+    /// The length the merge radius is relative to: sigma_x until the root splits, then the
+    /// spread of the input in the root's subspace, the inputs that matter as the tree first
+    /// found them; inputs that do not matter, however wide, then do not coarsen the merges.
+    fn merge_scale(&self, scales: Scales) -> f64 {
+        match &self.nodes[0].kind {
+            Kind::Internal { split, .. } if self.params.relevance && split.spread > 0.0 => {
+                split.spread
+            }
+            _ => scales.sigma_x,
         }
     }
 

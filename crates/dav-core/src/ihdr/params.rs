@@ -42,6 +42,11 @@ pub struct IhdrParams {
     /// replaced with the new imposed one"). Right for a teacher who corrects; averaging is
     /// right for noisy targets, hence the default.
     pub replace_outputs: bool,
+    /// Find the inputs that matter (`split::subspace_directions`): axes of the inputs the
+    /// output depends on, centre differences cleaned of the others, clusters below the root in
+    /// the parent's subspace, merges relative to the root's subspace. Off: appendix A's
+    /// centre differences alone (with the denoising), clusters and merges in the input space.
+    pub relevance: bool,
     /// Strength of the shrinkage of noisy centre differences before step 6 (see
     /// `split::denoised_differences`); 0 follows appendix A literally.
     pub denoise: f64,
@@ -71,6 +76,7 @@ impl Default for IhdrParams {
             new_cluster_distance: 0.0,
             vq_radius: 0.01,
             replace_outputs: false,
+            relevance: true,
             denoise: 3.0,
             leaf_model: LeafModel::Lwr,
             n_q: 8,

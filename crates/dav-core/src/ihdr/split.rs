@@ -59,6 +59,8 @@ impl Cluster {
 /// The scales of eq. A.1, sigma_x and sigma_y, floored away from zero.
 #[derive(Clone, Copy, Debug)]
 pub struct Scales {
+    /// Measure the input part below the root in the parent's subspace (`IhdrParams::relevance`).
+    pub in_subspace: bool,
     pub w_x: f64,
     pub sigma_x: f64,
     pub sigma_y: f64,
@@ -94,9 +96,11 @@ pub struct Split {
     pub means: Vec<Vec<f64>>,
     pub chol: Vec<Vec<f64>>,
     pub log_det: Vec<f64>,
-    /// The input coordinates taken as axes of the subspace (`spread_axes`), inherited by the
-    /// children's splits.
+    /// The input coordinates taken as axes of the subspace (`subspace_directions`), inherited
+    /// by the children's splits.
     pub axes: Vec<usize>,
+    /// The root-mean-square distance of the node's prototypes from the centre in its subspace.
+    pub spread: f64,
 }
 
 impl Split {
@@ -159,7 +163,12 @@ impl Split {
                 nearest_cluster(clusters, protos.x(i), protos.u(i), protos.y(i), s).map(|(m, _)| m)
             })
             .collect::<Option<_>>()?;
-        let (diffs, axes) = subspace_directions(clusters, &center, protos, &assigned, p, inherited);
+        let (diffs, axes) = if p.relevance {
+            subspace_directions(clusters, &center, protos, &assigned, p, inherited)
+        } else {
+            let diffs = denoised_differences(clusters, &center, protos, &assigned, p.denoise).0;
+            (diffs, Vec::new())
+        };
         let rows = gram_schmidt(&diffs, 1e-8);
         let k = rows.len();
         if k == 0 {
@@ -175,6 +184,7 @@ impl Split {
             means: Vec::new(),
             chol: Vec::new(),
             log_det: Vec::new(),
+            spread: 0.0,
         };
         let mut u = Vec::with_capacity(k);
         let mut gamma = vec![vec![0.0; k * k]; q];
@@ -200,6 +210,7 @@ impl Split {
             }
         }
         let n_all: f64 = weight.iter().sum();
+        split.spread = (total_scatter / n_all).sqrt();
         for (g, &w) in gamma.iter_mut().zip(&weight) {
             if w > 0.0 {
                 g.iter_mut().for_each(|e| *e /= w);
@@ -272,7 +283,8 @@ impl Split {
 ///   new ones a node, and a node's axes are inherited by its children's splits;
 /// * a centre difference is kept only if most of it lies in inputs whose centres really
 ///   differ (`denoised_differences`) and, at the root, where the clusters were formed in the
-///   whole input space and so differ in any input by construction, that are also relevant;
+///   whole input space and so differ in any input by construction, that are also relevant
+///   when such inputs outnumber the relevant ones;
 /// * when the inputs neither relevant nor really different, and spread at least a tenth as
 ///   widely as the widest that are, outnumber those that are, they are cut from the kept
 ///   differences: each is floored, not zeroed, by the denoising, and many floored noises
@@ -296,10 +308,15 @@ fn subspace_directions(
         .for_each(|&j| relevant[j] = true);
     let (mut diffs, real, spread) =
         denoised_differences(clusters, center, protos, assigned, p.denoise);
-    let at_root = protos.dim_u == 0;
+    // At the root the clusters were formed in the whole input space, so their centres differ
+    // in any input by construction: there, when such inputs outnumber the relevant ones, a
+    // difference must also lie in relevant inputs.
+    let count = |f: &dyn Fn(usize) -> bool| (0..d).filter(|&j| f(j)).count();
+    let suspect =
+        protos.dim_u == 0 && count(&|j| real[j] && !relevant[j]) > count(&|j| relevant[j]);
     diffs.retain(|df| {
         let signal: f64 = (0..d)
-            .filter(|&j| real[j] && (relevant[j] || !at_root))
+            .filter(|&j| real[j] && (relevant[j] || !suspect))
             .map(|j| df[j] * df[j])
             .sum();
         signal >= 0.5 * dot(df, df)
