@@ -166,7 +166,7 @@ impl Split {
         let (diffs, axes) = if p.relevance {
             subspace_directions(clusters, &center, protos, &assigned, p, inherited)
         } else {
-            let diffs = denoised_differences(clusters, &center, protos, &assigned, p.denoise).0;
+            let diffs = denoised_differences(clusters, &center, protos, &assigned, p).0;
             (diffs, Vec::new())
         };
         let rows = gram_schmidt(&diffs, 1e-8);
@@ -306,8 +306,7 @@ fn subspace_directions(
         .iter()
         .chain(inherited)
         .for_each(|&j| relevant[j] = true);
-    let (mut diffs, real, spread) =
-        denoised_differences(clusters, center, protos, assigned, p.denoise);
+    let (mut diffs, real, spread) = denoised_differences(clusters, center, protos, assigned, p);
     // At the root the clusters were formed in the whole input space, so their centres differ
     // in any input by construction: there, when such inputs outnumber the relevant ones, a
     // difference must also lie in relevant inputs.
@@ -358,7 +357,7 @@ const FLOOR: f64 = 0.05;
 /// The centre differences c_i - c that span the discriminant subspace (step 6), each input
 /// coordinate j shrunk by f_j = max(FLOOR, 1 - s (q - 1) W_j / (N B_j)), where B_j is the
 /// between-cluster and W_j the pooled within-cluster variance of coordinate j, N the samples
-/// and s the `strength`.
+/// and s the `denoise` parameter.
 ///
 /// This is a deviation from appendix A, which orthogonalises the raw differences: a centre
 /// estimated from n samples carries noise of variance W_j / n in every coordinate, and with
@@ -367,14 +366,18 @@ const FLOOR: f64 = 0.05;
 /// leaves the ones whose centres really differ almost untouched. The floor keeps every
 /// coordinate in play, so that a weak but real direction still enters the subspace (the
 /// subspace is also where the leaves regress, and dropping a relevant input there costs more
-/// than keeping a noisy one). `strength = 0` turns the shrinkage off.
+/// than keeping a noisy one). `denoise = 0` turns the shrinkage off.
+///
+/// Also returns, per coordinate, whether its centres really differ (F_j beyond `chi2_upper`,
+/// Bonferroni over the coordinates) and W_j.
 fn denoised_differences(
     clusters: &[Cluster],
     center: &[f64],
     protos: &Prototypes,
     assigned: &[usize],
-    strength: f64,
+    p: &IhdrParams,
 ) -> (Vec<Vec<f64>>, Vec<bool>, Vec<f64>) {
+    let strength = p.denoise;
     let mut diffs: Vec<Vec<f64>> = clusters
         .iter()
         .map(|c| c.x.iter().zip(center).map(|(a, b)| a - b).collect())
@@ -394,8 +397,14 @@ fn denoised_differences(
     }
     let n: f64 = weight.iter().sum();
     // A prototype of c merged samples deviates by about 1 / sqrt(c) of a sample's deviation,
-    // so c (x - c_m)^2 averaged over prototypes estimates a sample's variance W_j.
-    let per_sample = assigned.len() as f64;
+    // so c (x - c_m)^2 averaged over prototypes estimates a sample's variance W_j (with
+    // `relevance`; appendix A's subspaces keep the average over samples, which merging
+    // shrinks).
+    let per_sample = if p.relevance {
+        assigned.len() as f64
+    } else {
+        n
+    };
     let q1 = (clusters.len() - 1) as f64;
     // F_j = N B_j / ((q - 1) W_j) is about chi^2(q - 1) / (q - 1) under no real difference
     let significant = chi2_upper(q1, d) / q1;
