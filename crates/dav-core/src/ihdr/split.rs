@@ -34,13 +34,14 @@ impl Cluster {
     /// inputs the output does not depend on would decide the clusters, and the subspace is
     /// where the parent found the inputs that matter).
     pub fn distance(&self, x: &[f64], u: &[f64], y: &[f64], s: Scales) -> f64 {
-        let dx = if self.u.is_empty() {
+        let dx = if self.u.is_empty() || !s.in_subspace {
             dist2(x, &self.x)
         } else {
             dist2(u, &self.u)
         };
         let dy = dist2(y, &self.y).sqrt() / s.sigma_y;
-        s.w_x * dx.sqrt() / s.sigma_x + (1.0 - s.w_x) * dy
+        let dx = dx.sqrt() / s.sigma_x;
+        s.w_x * dx + (1.0 - s.w_x) * dy
     }
 
     /// Eq. A.3: amnesic update of the centres.
