@@ -290,7 +290,10 @@ impl Split {
 ///   widely as the widest that are, outnumber those that are, they are cut from the kept
 ///   differences: each is floored, not zeroed, by the denoising, and many floored noises
 ///   would outweigh the signal. With few inputs, or irrelevant ones of small spread, the
-///   differences stay as the denoising left them.
+///   differences stay as the denoising left them;
+/// * with no evidence at all (no difference kept, no relevant input, none inherited), the
+///   differences of appendix A stand, so that a leaf of a stream without structure still
+///   splits and retrieval stays logarithmic.
 fn subspace_directions(
     clusters: &[Cluster],
     center: &[f64],
@@ -333,6 +336,14 @@ fn subspace_directions(
         for df in diffs.iter_mut() {
             loud.iter().for_each(|&j| df[j] = 0.0);
         }
+    }
+    if diffs.is_empty() && spreads.is_empty() && inherited.is_empty() {
+        // no evidence of what matters: appendix A's differences, so that the leaf still
+        // splits and retrieval stays logarithmic
+        return (
+            denoised_differences(clusters, center, protos, assigned, p).0,
+            Vec::new(),
+        );
     }
     let mut axes = inherited.to_vec();
     let room = inherited.len() + clusters.len() - 1;
