@@ -243,13 +243,21 @@ impl Tree {
         let (dx, dy) = (self.dim_x, self.dim_y);
         for (i, o) in out.chunks_mut(dy).enumerate() {
             let (x, y) = (&xs[i * dx..(i + 1) * dx], &ys[i * dy..(i + 1) * dy]);
-            self.predict_unchecked(x, o);
-            self.learn(x, y);
+            let reached = self.select_leaf(x); // the frozen splits: one descent serves both
+            self.predict_reached(x, &reached, o);
+            self.learn_reached(x, y, reached);
         }
         Ok(())
     }
 
     fn learn(&mut self, x: &[f64], y: &[f64]) {
+        let reached = self.select_leaf(x);
+        self.learn_reached(x, y, reached);
+    }
+
+    /// AddPattern for a sample whose leaf is known (`select_leaf` depends only on the splits,
+    /// which learning a sample does not change before its leaf is updated).
+    fn learn_reached(&mut self, x: &[f64], y: &[f64], reached: Reached) {
         let sched = self.params.amnesic;
         self.samples += 1;
         self.mean_x.update(x, &sched);
@@ -258,7 +266,7 @@ impl Tree {
         self.spread_y.update(dist2(y, &self.mean_y.mean), &sched);
         let scales = self.scales();
         let merge_scale = self.merge_scale(scales);
-        let Reached { leaf, u, .. } = self.select_leaf(x);
+        let Reached { leaf, u, .. } = reached;
         let p = &self.params;
         let node = &mut self.nodes[leaf];
         // Steps 3-4: the nearest cluster, or a new one (see module docs).
@@ -420,13 +428,18 @@ impl Tree {
     }
 
     fn predict_unchecked(&self, x: &[f64], out: &mut [f64]) {
+        self.predict_reached(x, &self.select_leaf(x), out);
+    }
+
+    fn predict_reached(&self, x: &[f64], reached: &Reached, out: &mut [f64]) {
         out.iter_mut().for_each(|o| *o = 0.0);
-        let Reached { leaf, parent, u } = self.select_leaf(x);
+        let Reached { leaf, parent, u } = reached;
+        let (leaf, parent) = (*leaf, *parent);
         let protos = self.leaf_protos(leaf);
         let p = &self.params;
         let lwr = p.leaf_model == LeafModel::Lwr && protos.dim_u > 0 && protos.len() >= p.n_q;
         if !(lwr
-            && Prototypes::predict_lwr(&self.neighbourhood(leaf, parent), &u, &p.lwr_fit(), out))
+            && Prototypes::predict_lwr(&self.neighbourhood(leaf, parent), u, &p.lwr_fit(), out))
         {
             protos.predict_nearest(x, out);
         }
