@@ -92,11 +92,13 @@ def _classify(agent, kind: int, x) -> tuple[int, float]:
     with the share of its two fixations after which it chose the other square."""
     if kind == 1:
         return int(np.argmax(agent.step(x, learn=False).action)), 1.0
-    steps = [agent.step(x, learn=False) for _ in range(2)]
-    moved = np.mean(
-        [s.attention != s.context.nonzero()[0][0] // D for s in steps if s.context.any()]
-    )
-    return int(np.argmax(max((s.action for s in steps), key=np.max))), float(moved)
+    answers, moved = [], 0
+    for _ in range(2):
+        attended = agent.attending
+        step = agent.step(x, learn=False)
+        answers.append(step.action)
+        moved += step.attention != attended
+    return int(np.argmax(max(answers, key=np.max))), moved / 2
 
 
 # -- rehearsal -------------------------------------------------------------------------------

@@ -146,8 +146,9 @@ class Levels:
 
 def _primed_context(system: SensorimotorSystem, st: Step) -> np.ndarray:
     """What a lower level passes up: its primed action (zeros when held) and sensation."""
-    a = np.zeros(system.n_actions) if st.chosen is None else st.chosen.action
+    chosen = st.chosen
+    a = np.zeros(system.n_actions) if chosen is None else chosen.action
     if not system.internal:
         return a
-    s = st.chosen.sensation if st.chosen is not None and st.chosen.sensation is not None else None
-    return np.concatenate([a, np.zeros(system.n_sensed) if s is None else s])
+    primed = None if chosen is None else chosen.sensation
+    return np.concatenate([a, np.zeros(system.n_sensed) if primed is None else primed])

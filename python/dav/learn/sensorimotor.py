@@ -185,11 +185,6 @@ class SensorimotorSystem:
     def n_internal_actions(self) -> int:
         return self.n_choices + int(self.gate_keeper)
 
-    @property
-    def n_outputs(self) -> int:
-        """R's output: external actions, internal actions, and the primed sensation."""
-        return self.n_actions + self.n_internal_actions + (self.n_sensed if self.internal else 0)
-
     # -- sensing: steps 2 and 3 -----------------------------------------------------------------
 
     def sense(self, x, learn: bool = True) -> np.ndarray:
@@ -226,10 +221,9 @@ class SensorimotorSystem:
                 return (proto, j)
         return None
 
-    def candidates(self, s: np.ndarray, last: np.ndarray) -> tuple[list[Candidate], list]:
+    def candidates(self, s: np.ndarray, last: np.ndarray, k: int | None = None):
         """The primed contexts to choose from (steps 4, 5), and R's k nearest prototypes."""
-        fitted = self._fitted
-        primed = self.reality.retrieve(last, self.k) if fitted else []
+        primed = self.reality.retrieve(last, k or self.k) if self._fitted else []
         if self.internal and self.repertoire is not None:
             return [self._rehearse(s, a) for a in self.repertoire], primed
         out: list[Candidate] = []
@@ -262,33 +256,38 @@ class SensorimotorSystem:
         match = self.reality.retrieve(rehearsed, 1)[0]
         taken = np.max(np.abs(match.x[-self.n_actions :] - action)) <= self.action_radius
         key = match.id if taken else None
-        value = self.values.worth(key, sensation) if taken else self.values.worth(None, sensation)
-        return Candidate(action.copy(), key, value, sensation, "rehearsed")
+        return Candidate(action.copy(), key, self.values.worth(key, sensation), sensation,
+                         "rehearsed")  # fmt: skip
 
     def choose(
         self, cands: Sequence[Candidate], primed
     ) -> tuple[Candidate | None, np.ndarray | None]:
         """Steps 5 and 8: the best valued candidate that M releases (ties at random), and the
-        thrust of the released one."""
+        thrust of the last one the gate judged (None when it judged none: a gate of threshold 0
+        holds nothing, so its thrust is not computed)."""
         order = sorted(cands, key=lambda c: (-c.value, self.rng.random()))
         thrust = None
+        judging = self.gate is not None and self.gate.threshold > 0 and primed
+        if judging:
+            actions = np.array([p.y[: self.n_actions] for p in primed])
+            distances = [p.distance for p in primed]
         for c in order:
             if c.value < self.release_value:
                 break
-            if self.gate is None or not primed:
+            if not judging:
                 return c, thrust
-            actions = np.array([p.y[: self.n_actions] for p in primed])
-            passed, thrust = self.gate.passes(c.action, actions, [p.distance for p in primed])
+            passed, thrust = self.gate.passes(c.action, actions, distances)
             if passed.all():
                 return c, thrust
         return (None, thrust) if self.gate is not None else (order[0] if order else None, thrust)
 
-    def decide(self, last) -> tuple[Candidate | None, list[PrimedContext]]:
-        """Steps 4-8 on a last context built outside (the navigator's eq. 5.1), queueing the
-        matched prototype for the rewards to come; None before R has learned anything."""
+    def decide(self, last, k: int | None = None) -> tuple[Candidate | None, list[PrimedContext]]:
+        """Steps 4-8 on a last context built outside (the navigator's eq. 5.1), from ``k``
+        primed contexts (default the system's), queueing the matched prototype for the
+        rewards to come; None before R has learned anything."""
         if not self._fitted:
             return None, []
-        cands, primed = self.candidates(last, last)
+        cands, primed = self.candidates(last, last, k)
         chosen, _ = self.choose(cands, primed)
         if chosen is not None and chosen.key is not None:
             self.values.observe(chosen.key)
@@ -388,10 +387,10 @@ class SensorimotorSystem:
             return
         if self.priming is not None:
             self.priming.learn(last, np.concatenate([s, y]))
-        key = chosen.key if chosen is not None and not imposed else None
         if self.internal:  # R learns, and V queues, when the primed sensation arrives
             self._pending = (self.last_context(s, y), np.concatenate([y, internal]))
             return
+        key = chosen.key if chosen is not None and not imposed else None
         if imposed or self.self_training:
             self.reality.learn_one(last, np.concatenate([y, internal]))
             key = self._remember(last, y) if self.repertoire is not None else None

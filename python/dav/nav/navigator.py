@@ -9,7 +9,7 @@ valued primed context.
 The brain is a Type-3 sensorimotor system of the developmental architecture
 (:mod:`dav.learn.sensorimotor`): its reality mapping R is the tree, V the value system, T the
 bottom-up selection effector :class:`~dav.learn.sensory.NearAttention` on the scan, and M a
-release gate of thrust 0 (every primed action is released; the thrust is reported). It learns
+release gate of threshold 0 (every primed action is released). It learns
 from imposed actions only (``self_training=False``): its own would teach it nothing.
 """
 
@@ -135,8 +135,7 @@ class Brain:
         from, nearest first; the nearest is queued for the rewards to come."""
         if self.samples == 0:
             return None, []
-        self.mind.k = k
-        chosen, primed = self.mind.decide(x)
+        chosen, primed = self.mind.decide(x, k)
         return chosen.action, primed
 
     def reward(self, r: float) -> None:
