@@ -34,6 +34,22 @@ fn for_each_dist2(rows: &[f64], q: &[f64], mut f: impl FnMut(usize, f64)) {
     }
 }
 
+/// Prefetches every cache line of v (a hint: no effect on the result, none off x86-64).
+fn prefetch<T>(v: &[T]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let bytes = std::mem::size_of_val(v);
+        let base = v.as_ptr() as *const i8;
+        let mut off = 0;
+        while off < bytes {
+            // SAFETY: prefetch never faults; the address lies inside v.
+            unsafe { _mm_prefetch(base.add(off), _MM_HINT_T0) };
+            off += 64;
+        }
+    }
+}
+
 /// (index, squared distance) of the row of `rows` nearest to q.
 fn nearest_row(rows: &[f64], q: &[f64]) -> Option<(usize, f64)> {
     let mut best: Option<(usize, f64)> = None;
@@ -105,6 +121,15 @@ impl Prototypes {
         self.u.extend_from_slice(u);
         self.count.push(count);
         self.id.push(id);
+    }
+
+    /// Asks the cache for what matching and regression read (the rows measured, outputs,
+    /// counts) before reading it: in a tree larger than the cache, a leaf's arrays are far
+    /// from the last one's, and fetching them at once overlaps their latencies.
+    pub fn prefetch(&self) {
+        prefetch(if self.dim_u > 0 { &self.u } else { &self.x });
+        prefetch(&self.y);
+        prefetch(&self.count);
     }
 
     /// Squared distance of prototype i to a query, in the input space (eq. A.5).
@@ -182,6 +207,7 @@ impl Prototypes {
         let dim_y = out.len();
         let p = k + 1;
         let total_len: usize = sets.iter().map(|s| s.len()).sum();
+        sets.iter().for_each(|s| s.prefetch());
         let mut items: Vec<(u32, u32, f64)> = Vec::with_capacity(total_len);
         for (si, s) in sets.iter().enumerate() {
             for_each_dist2(&s.u, u, |i, d2| items.push((si as u32, i as u32, d2)));

@@ -26,6 +26,10 @@
 //!   (A.6) and the merge test of vector quantisation work in the subspace: merging in the
 //!   input space keeps every sample of a stream with irrelevant noisy inputs (100,000
 //!   prototypes of 100,000 on 100d-cross, at twice the time per sample).
+//! * Layout for trees larger than the cache: a split's decision rule (basis, offset, the
+//!   children's discriminants) is one allocation, and the local regression asks for its
+//!   prototypes' arrays before reading them, so that one level or one leaf costs about one
+//!   memory latency, not one per vector. `vq_radius = 0` skips the merge search.
 //! * With `relevance` (the default; without it, appendix A's subspaces, as the chapter-5
 //!   navigator was tuned on), three deviations for inputs that do not matter (issue 17):
 //!   - a node's subspace adds the axes of the inputs whose spread differs between output
@@ -92,7 +96,7 @@ pub struct TreeStats {
 
 /// The layout of [`Tree::to_bytes`]; raised whenever a serialised field changes, so that a
 /// file of another layout is refused by its number instead of misread.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Tree {
@@ -289,7 +293,12 @@ impl Tree {
                 || !p.relevance
                 || dist2(y, protos.y(i)) <= scales.sigma_y * scales.sigma_y
         };
-        match protos.nearest_projected(x, &u) {
+        let near = if radius > 0.0 {
+            protos.nearest_projected(x, &u)
+        } else {
+            None // vq_radius = 0 stores every sample: no search
+        };
+        match near {
             Some((i, d2)) if d2 <= radius * radius && alike(protos, i) => {
                 protos.merge(i, x, y, &u, &sched, p.replace_outputs)
             }
@@ -489,16 +498,10 @@ impl Tree {
                     s.leaves += 1;
                     s.prototypes += protos.len();
                     s.bytes += (protos.x.len() + protos.y.len() + protos.u.len()) * f
-                        + protos.count.len() * 8;
+                        + (protos.count.len() + protos.id.len()) * 8;
                 }
                 Kind::Internal { split, .. } => {
-                    s.bytes += (split.center.len() + split.basis.len()) * f
-                        + split
-                            .chol
-                            .iter()
-                            .chain(&split.means)
-                            .map(|v| v.len() * f)
-                            .sum::<usize>();
+                    s.bytes += (split.center.len() + split.rule.len()) * f;
                 }
             }
         }
@@ -565,13 +568,7 @@ impl Tree {
                     let m = children.len();
                     let ok = m > 0
                         && split.center.len() == dx
-                        && split.basis.len() == k * dx
-                        && split.offset.len() == k
-                        && split.means.len() == m
-                        && split.chol.len() == m
-                        && split.log_det.len() == m
-                        && split.means.iter().all(|v| v.len() == k)
-                        && split.chol.iter().all(|v| v.len() == k * k);
+                        && split.rule.len() == Split::rule_len(k, dx, m);
                     if !ok {
                         return fail(i, "a split of the wrong sizes");
                     }
@@ -623,6 +620,42 @@ mod tests {
         let (xs, ys) = stream(n);
         t.add_patterns(&xs, &ys).unwrap();
         t
+    }
+
+    #[test]
+    fn removing_a_child_keeps_the_others_discriminants() {
+        let t = grown(2000);
+        let Kind::Internal { split, .. } = &t.nodes[0].kind else {
+            panic!("the root must have split")
+        };
+        let m = split.children();
+        assert!(m >= 2);
+        let mut fewer = split.clone();
+        fewer.remove_child(0);
+        assert_eq!(fewer.children(), m - 1);
+        assert_eq!(fewer.rule.len(), Split::rule_len(split.k, 2, m - 1));
+        for i in 1..m {
+            assert_eq!(fewer.mean(i - 1), split.mean(i));
+            assert_eq!(fewer.chol(i - 1), split.chol(i));
+            assert_eq!(fewer.log_det(i - 1), split.log_det(i));
+        }
+        assert_eq!(
+            (fewer.basis(), fewer.offset()),
+            (split.basis(), split.offset())
+        );
+    }
+
+    #[test]
+    fn vq_radius_zero_keeps_even_a_repeated_sample() {
+        let params = IhdrParams {
+            vq_radius: 0.0,
+            ..Default::default()
+        };
+        let mut t = Tree::new(2, 1, params).unwrap();
+        for _ in 0..3 {
+            t.add_pattern(&[0.5, -0.5], &[1.0]).unwrap();
+        }
+        assert_eq!(t.stats().prototypes, 3);
     }
 
     #[test]
@@ -688,13 +721,13 @@ mod tests {
                     for r in 0..split.k {
                         for c in 0..split.k {
                             let g = dot(
-                                &split.basis[r * d..(r + 1) * d],
-                                &split.basis[c * d..(c + 1) * d],
+                                &split.basis()[r * d..(r + 1) * d],
+                                &split.basis()[c * d..(c + 1) * d],
                             );
                             assert!((g - if r == c { 1.0 } else { 0.0 }).abs() < 1e-9);
                         }
                     }
-                    assert!(children.len() >= 2 && children.len() == split.means.len());
+                    assert!(children.len() >= 2 && children.len() == split.children());
                 }
                 Kind::Leaf { protos, .. } => counted += protos.count.iter().sum::<u64>(),
             }
@@ -778,7 +811,7 @@ mod tests {
         assert_eq!(split.axes, vec![0]);
         let d = t.dim_x;
         for r in 0..split.k {
-            let row = &split.basis[r * d..(r + 1) * d];
+            let row = &split.basis()[r * d..(r + 1) * d];
             let off: f64 = row[1..].iter().map(|v| v * v).sum();
             assert!(off < 1e-12, "row {r} leans on irrelevant inputs: {off}");
         }
@@ -841,8 +874,8 @@ mod tests {
         for node in &t.nodes {
             if let Kind::Internal { split, .. } = &node.kind {
                 let k = split.k;
-                for i in 0..split.means.len() {
-                    let l = &split.chol[i];
+                for i in 0..split.children() {
+                    let l = split.chol(i);
                     let w: Vec<f64> = (0..k * k)
                         .map(|rc| {
                             (0..k)
@@ -851,9 +884,9 @@ mod tests {
                         })
                         .collect();
                     let u: Vec<f64> = (0..k)
-                        .map(|j| split.means[i][j] + 0.3 * (j as f64 + 1.0))
+                        .map(|j| split.mean(i)[j] + 0.3 * (j as f64 + 1.0))
                         .collect();
-                    let dev: Vec<f64> = u.iter().zip(&split.means[i]).map(|(a, b)| a - b).collect();
+                    let dev: Vec<f64> = u.iter().zip(split.mean(i)).map(|(a, b)| a - b).collect();
                     let (z, log_det) = gauss(w, dev.clone(), k);
                     let want = 0.5 * dot(&dev, &z) + 0.5 * log_det;
                     let got = split.discriminant(i, &u, &mut scratch);

@@ -88,15 +88,13 @@ pub fn nearest_cluster(
 pub struct Split {
     /// c: the sample-weighted mean of the cluster centres (step 5).
     pub center: Vec<f64>,
-    /// M^T: k orthonormal rows of length dim_x (eq. A.4), k <= q - 1.
-    pub basis: Vec<f64>,
-    /// M^T c, so that a projection costs k inner products.
-    pub offset: Vec<f64>,
+    /// Everything the way down reads, in one allocation so that a level of a tree larger
+    /// than the cache costs one fetch, not one per vector: M^T (k orthonormal rows of length
+    /// dim_x, eq. A.4), M^T c (so that a projection costs k inner products), then per child
+    /// its centre m_i in the subspace (k), the Cholesky factor of W_i (k x k, row-major) and
+    /// ln |W_i|.
+    pub rule: Vec<f64>,
     pub k: usize,
-    /// Per child: projected centre, Cholesky factor of W_i (k x k), ln |W_i|.
-    pub means: Vec<Vec<f64>>,
-    pub chol: Vec<Vec<f64>>,
-    pub log_det: Vec<f64>,
     /// The input coordinates taken as axes of the subspace (`subspace_directions`), inherited
     /// by the children's splits.
     pub axes: Vec<usize>,
@@ -105,27 +103,76 @@ pub struct Split {
 }
 
 impl Split {
+    /// The length of `rule` for k, dim_x and a number of children.
+    pub fn rule_len(k: usize, dim_x: usize, children: usize) -> usize {
+        k * dim_x + k + children * Self::child_len(k)
+    }
+
+    fn child_len(k: usize) -> usize {
+        k + k * k + 1
+    }
+
+    fn child(&self, i: usize) -> &[f64] {
+        let start = Self::rule_len(self.k, self.center.len(), i);
+        &self.rule[start..start + Self::child_len(self.k)]
+    }
+
+    /// M^T, k rows of length dim_x.
+    pub fn basis(&self) -> &[f64] {
+        &self.rule[..self.k * self.center.len()]
+    }
+
+    /// M^T c.
+    pub fn offset(&self) -> &[f64] {
+        let d = self.center.len();
+        &self.rule[self.k * d..self.k * d + self.k]
+    }
+
+    /// The number of children the split chooses between.
+    pub fn children(&self) -> usize {
+        (self.rule.len() - Self::rule_len(self.k, self.center.len(), 0)) / Self::child_len(self.k)
+    }
+
+    /// m_i: child i's centre in the subspace.
+    pub fn mean(&self, i: usize) -> &[f64] {
+        &self.child(i)[..self.k]
+    }
+
+    /// The lower Cholesky factor of child i's W_i, k x k row-major.
+    pub fn chol(&self, i: usize) -> &[f64] {
+        &self.child(i)[self.k..self.k + self.k * self.k]
+    }
+
+    /// ln |W_i|.
+    pub fn log_det(&self, i: usize) -> f64 {
+        self.child(i)[self.k + self.k * self.k]
+    }
+
     /// u = M^T (x - c).
     pub fn project(&self, x: &[f64], u: &mut Vec<f64>) {
         let d = self.center.len();
+        let (basis, offset) = self.rule[..self.k * d + self.k].split_at(self.k * d);
         u.clear();
-        for r in 0..self.k {
-            u.push(dot(&self.basis[r * d..(r + 1) * d], x) - self.offset[r]);
-        }
+        u.extend(
+            basis
+                .chunks_exact(d.max(1))
+                .zip(offset)
+                .map(|(row, o)| dot(row, x) - o),
+        );
     }
 
     /// Eq. 3.10: l_i(u) = 1/2 (u - m_i)^T W_i^-1 (u - m_i) + 1/2 ln |W_i|.
     pub fn discriminant(&self, i: usize, u: &[f64], scratch: &mut Vec<f64>) -> f64 {
         scratch.clear();
-        scratch.extend(u.iter().zip(&self.means[i]).map(|(a, b)| a - b));
-        forward_solve(&self.chol[i], self.k, scratch);
-        0.5 * dot(scratch, scratch) + 0.5 * self.log_det[i]
+        scratch.extend(u.iter().zip(self.mean(i)).map(|(a, b)| a - b));
+        forward_solve(self.chol(i), self.k, scratch);
+        0.5 * dot(scratch, scratch) + 0.5 * self.log_det(i)
     }
 
     /// argmin_i l_i(u) (Procedure 3, step 3).
     pub fn choose(&self, u: &[f64], scratch: &mut Vec<f64>) -> usize {
         let mut best = (0, f64::INFINITY);
-        for i in 0..self.means.len() {
+        for i in 0..self.children() {
             let l = self.discriminant(i, u, scratch);
             if l < best.1 {
                 best = (i, l);
@@ -175,16 +222,14 @@ impl Split {
         if k == 0 {
             return None;
         }
-        let offset = rows.iter().map(|r| dot(r, &center)).collect();
+        let offset: Vec<f64> = rows.iter().map(|r| dot(r, &center)).collect();
+        let mut rule = rows.concat();
+        rule.extend(offset);
         let mut split = Split {
             axes,
             center,
-            basis: rows.concat(),
-            offset,
+            rule,
             k,
-            means: Vec::new(),
-            chol: Vec::new(),
-            log_det: Vec::new(),
             spread: 0.0,
         };
         let mut u = Vec::with_capacity(k);
@@ -228,6 +273,7 @@ impl Split {
             .unwrap_or(total_scatter / n_all / k as f64)
             .max(1e-300);
         let qf = q as f64;
+        let mut children = Vec::with_capacity(q * Self::child_len(k));
         for i in 0..q {
             let n = weight[i];
             let b_e = (n - 1.0).clamp(0.0, p.n_s);
@@ -254,18 +300,18 @@ impl Split {
                 cholesky(&w_mat, k)
             })?;
             let log_det = 2.0 * (0..k).map(|r| l[r * k + r].ln()).sum::<f64>();
-            split.chol.push(l);
-            split.log_det.push(log_det);
+            children.extend(&means[i]);
+            children.extend(l);
+            children.push(log_det);
         }
-        split.means = means;
+        split.rule.extend(children);
         Some(split)
     }
 
     /// Forgets child i (it received no prototype at spawn time).
     pub fn remove_child(&mut self, i: usize) {
-        self.means.remove(i);
-        self.chol.remove(i);
-        self.log_det.remove(i);
+        let start = Self::rule_len(self.k, self.center.len(), i);
+        self.rule.drain(start..start + Self::child_len(self.k));
     }
 }
 
