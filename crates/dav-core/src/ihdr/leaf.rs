@@ -197,6 +197,11 @@ impl Prototypes {
     /// sum_j w_j |y_j - b0 - B (u_j - u)|^2 + lambda |B|^2 with w_j = n_j exp(-d_j / h),
     /// h = h_t * mean_j d_j, lambda = ridge * sum_j w_j * h^2; the estimate is b0.
     ///
+    /// Each output is then clipped to the range of the neighbours' outputs: far from the
+    /// prototypes (a robot arm's trajectory it has not seen) the affine fit extrapolates with
+    /// slopes estimated on a patch much smaller than the distance, and a local method has no
+    /// evidence for an output beyond those it stored (`bench/ihdr_robot.py`).
+    ///
     /// Centring the regressors at the query makes the estimate the intercept, keeps the normal
     /// equations well scaled, and leaves the intercept unpenalised. The plain form of A.6 has
     /// no intercept (a leaf's data rarely passes through the parent's centre) and is singular
@@ -245,6 +250,13 @@ impl Prototypes {
                 }
             }
         }
+        let (mut lo, mut hi) = (vec![f64::INFINITY; dim_y], vec![f64::NEG_INFINITY; dim_y]);
+        for &(si, i, _) in &items {
+            for (o, &yo) in sets[si as usize].y(i as usize).iter().enumerate() {
+                lo[o] = lo[o].min(yo);
+                hi[o] = hi[o].max(yo);
+            }
+        }
         let lambda = fit.ridge * total * h * h;
         for r in 0..p {
             for c in 0..r {
@@ -264,7 +276,7 @@ impl Prototypes {
             }
             forward_solve(&l, p, &mut col);
             backward_solve(&l, p, &mut col);
-            out[o] = col[k];
+            out[o] = col[k].clamp(lo[o], hi[o]);
         }
         out.iter().all(|v| v.is_finite())
     }
@@ -305,6 +317,27 @@ mod tests {
         };
         assert!(Prototypes::predict_lwr(&[&p], &q, &fit, &mut out));
         assert!((out[0] - (3.0 + 0.4 + 0.4)).abs() < 1e-10, "{out:?}");
+    }
+
+    #[test]
+    fn lwr_does_not_extrapolate_beyond_the_outputs_it_saw() {
+        // y = u on [0, 1]: the affine fit at u = 5 would say 5; the estimate stops at the
+        // largest output of the neighbours, 1.
+        let mut p = Prototypes::new(1, 1, 1);
+        for i in 0..11 {
+            let u = i as f64 / 10.0;
+            p.push(&[u], &[u], &[u], 1, i);
+        }
+        let fit = LwrFit {
+            neighbours: 8,
+            h_t: 0.5,
+            ridge: 0.0,
+        };
+        let mut out = [0.0];
+        assert!(Prototypes::predict_lwr(&[&p], &[5.0], &fit, &mut out));
+        assert_eq!(out[0], 1.0);
+        assert!(Prototypes::predict_lwr(&[&p], &[0.55], &fit, &mut out));
+        assert!((out[0] - 0.55).abs() < 1e-10, "inside the data the fit is exact: {out:?}");
     }
 
     #[test]
