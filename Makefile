@@ -72,6 +72,8 @@ bench: $(DEV)
 	$(PY) bench/ihdr_cross.py
 	$(PY) bench/ccipca.py
 	$(PY) bench/ihdr_scaling.py
+	$(PY) bench/ihdr_robot.py
+	$(PY) bench/architecture.py
 	$(PY) bench/sim.py
 	$(PY) bench/planner.py
 	$(PY) bench/large_map.py

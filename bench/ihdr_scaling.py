@@ -9,7 +9,8 @@ Two orders of the same stream: ``iid`` (each sample anywhere on [-1, 1]^2, so co
 samples reach leaves far apart in memory) and ``trajectory`` (the input moves smoothly, as a
 robot's senses do, so consecutive samples share a leaf). At each checkpoint the learning
 time is that of the last ``--window`` samples learned, and the query time the best of
-``--passes`` passes over the same queries drawn i.i.d.
+``--passes`` passes over the same queries drawn i.i.d. (and the learning time the best of as
+many fresh trees).
 
     python bench/ihdr_scaling.py [--n 1000000] [--orders iid,trajectory]
 """
@@ -24,6 +25,7 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 import argparse  # noqa: E402
 import json  # noqa: E402
 import time  # noqa: E402
+from functools import partial  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -44,14 +46,23 @@ def trajectory(n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray
     return np.column_stack([x1, x2]), y
 
 
-def grow(model, X, y, checks, window, Xq, passes) -> list[dict]:
-    rows, done = [], 0
+def grow(make, X, y, checks, window, Xq, passes) -> list[dict]:
+    """Per checkpoint: the best of ``passes`` fresh trees for the learning window (spawns make
+    a short window's time lumpy), and of ``passes`` passes of the queries on the last tree."""
+    learn_us = {stop: np.inf for stop in checks}
+    for _ in range(passes):
+        model, done = make(), 0
+        for stop in checks:
+            if stop - window > done:
+                model.partial_fit(X[done : stop - window], y[done : stop - window])
+            t0 = time.perf_counter()
+            model.partial_fit(X[stop - window : stop], y[stop - window : stop])
+            learn_us[stop] = min(learn_us[stop], 1e6 * (time.perf_counter() - t0) / window)
+            done = stop
+    rows = []
+    model, done = make(), 0
     for stop in checks:
-        if stop - window > done:
-            model.partial_fit(X[done : stop - window], y[done : stop - window])
-        t0 = time.perf_counter()
-        model.partial_fit(X[stop - window : stop], y[stop - window : stop])
-        learn_us = 1e6 * (time.perf_counter() - t0) / window
+        model.partial_fit(X[done:stop], y[done:stop])
         done = stop
         query_us = np.inf
         for _ in range(passes):
@@ -59,12 +70,13 @@ def grow(model, X, y, checks, window, Xq, passes) -> list[dict]:
             model.predict(Xq)
             query_us = min(query_us, 1e6 * (time.perf_counter() - t0) / len(Xq))
         s = model.tree_stats()
+        per = s["bytes"] / s["prototypes"]
         rows.append(
             {
                 "samples": stop,
-                "learn_us": learn_us,
+                "learn_us": learn_us[stop],
                 "query_us": query_us,
-                "bytes_per_prototype": s["bytes"] / s["prototypes"],
+                "bytes_per_prototype": per,
                 **s,
             }
         )
@@ -100,7 +112,9 @@ def main() -> None:
             ("vector quantisation", {}),
             ("every sample kept", {"vq_radius": 0.0}),
         ):
-            grown = grow(IHDRRegressor(**params), X, y, checks, args.window, Xq, args.passes)
+            grown = grow(
+                partial(IHDRRegressor, **params), X, y, checks, args.window, Xq, args.passes
+            )
             rows += [{"order": order, "model": label, **r} for r in grown]
     table = Table(title="IHDR on a stationary 2d-cross stream")
     for col in (
