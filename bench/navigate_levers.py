@@ -1,9 +1,11 @@
 """What makes the navigate experiment's learned navigator reach its goals: an ablation.
 
-A brain is taught on ``scenarios-16`` with goal headings as ``dav experiment navigate`` teaches
-it (2,000 corrections) at each of the seeds 0-7, then drives from (4.8, 3.0) to G1-G4 of
-``unknown-obstacles`` on the planner's heading, 5 minutes a goal; once with every choice as the
-experiment makes it and once with each undone:
+The tuning split of the navigate experiment (issue 13): a brain is taught on ``scenarios-16``
+with goal headings as ``dav experiment navigate`` teaches it (2,000 corrections) at each of the
+tuning seeds 100-107, then drives from the start of ``tuning-obstacles`` to its T1-T4 on the
+planner's heading, 5 minutes a goal. Neither the seeds nor the world are those the experiment
+reports (seeds 0-4, ``unknown-obstacles``). Once with every choice as the experiment makes it
+and once with each undone:
 
 * the brain senses no farther than the attention threshold, ``reach`` = T = 2 m (undone: every
   reading as measured, so that an open room, where eq. 5.5 attends to all readings, enters
@@ -38,7 +40,8 @@ from dav.nav.drive import drive  # noqa: E402
 from dav.world import load_world  # noqa: E402
 from dav.world.sim import Simulator  # noqa: E402
 
-SEEDS = range(8)
+SEEDS = range(100, 108)  # the tuning seeds: the experiment reports seeds 0-4
+WORLD = "tuning-obstacles"
 VARIANTS = {
     "as the experiment teaches it": {},
     "every reading as measured": {"reach": None},
@@ -62,7 +65,7 @@ def goals(job) -> tuple[int, int]:
         give_heading=True,
         teacher=options["teacher"],
     )
-    world = load_world("unknown-obstacles")
+    world = load_world(WORLD)
     reached = collisions = 0
     for goal in world.goals.values():
         planner = presets.planner(world)
@@ -81,7 +84,7 @@ def main() -> None:
             reached, collisions = (sum(column) for column in zip(*runs, strict=True))
             rows[name] = f"{reached} of {4 * len(SEEDS)} goals, {collisions} collisions"
             print(name, rows[name], flush=True)
-    title = "navigate experiment: the learned navigator, seeds 0-7, G1-G4"
+    title = f"navigate's tuning split: the learned navigator, seeds 100-107, {WORLD} T1-T4"
     report(rows, title, Path("results/bench/navigate_levers.json"))
 
 

@@ -326,6 +326,56 @@ def unknown_obstacles() -> None:
     )
 
 
+def tuning_obstacles() -> None:
+    # The tuning split of the navigate experiment (issue 13): a world of the size and kind of
+    # unknown-obstacles that shares none of its obstacles, start or goals, so that settings
+    # chosen here are not chosen on the runs reported there. Its U opens downwards and hides
+    # T3 and T4; T1 and T2 lie behind a wall-like obstacle and a scattered field.
+    outer = [[[0, 0], [43, 0], [43, 30], [0, 30], [0, 0]]]
+    u_shape = Polygon(
+        [
+            (24, 3),
+            (24.6, 3),
+            (24.6, 8.4),
+            (29.4, 8.4),
+            (29.4, 3),
+            (30, 3),
+            (30, 9),
+            (24, 9),
+        ]
+    )
+    shapes = [
+        list(u_shape.exterior.coords)[:-1],
+        [(10, 10), (13, 10), (13, 20), (10, 20)],
+        [(17, 14), (22, 13), (23, 16), (18, 17)],
+        [(5, 22), (9, 22), (9, 25), (5, 25)],
+        [(20, 21), (32, 21), (32, 22.5), (20, 22.5)],
+        [(33, 12), (37, 11), (38, 15), (34, 16)],
+        [(36, 23), (39, 23), (39, 27), (36, 27)],
+        [(3, 5), (7, 4), (8, 7), (4, 8)],
+    ]
+    write(
+        "tuning-obstacles",
+        {
+            "size": [43.0, 30.0],
+            "walls": outer,
+            "obstacles": [poly(s, known=False) for s in shapes],
+            "landmarks": [[0, 0], [43, 0], [43, 30], [0, 30], [21.5, 0], [21.5, 30]],
+            "start": [3.0, 27.0, -0.5],
+            "goals": {
+                "T1": [27.0, 19.0],
+                "T2": [40.5, 19.0],
+                "T3": [27.0, 5.0],
+                "T4": [25.6, 7.2],
+            },
+            "meta": {
+                "notes": "The tuning split of the navigate experiment (issue 13): nothing "
+                "shared with unknown-obstacles; T3 and T4 inside the U."
+            },
+        },
+    )
+
+
 def planner_30x25() -> None:
     # Fig. 5.6: a 30 m x 25 m planning world. A U-shaped obstacle opens towards the start, on the
     # straight line to the goal: a local-minimum trap for a reactive robot.
@@ -428,6 +478,7 @@ if __name__ == "__main__":
         scenarios_16,
         corridor_obstacles,
         unknown_obstacles,
+        tuning_obstacles,
         planner_30x25,
         corner_37x24,
         crowd,

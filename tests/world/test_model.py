@@ -64,6 +64,7 @@ def test_every_builtin_world_loads_and_its_start_is_free():
         "scenarios-16",
         "corridor-obstacles",
         "unknown-obstacles",
+        "tuning-obstacles",
         "planner-30x25",
         "corner-37x24",
         "crowd",
@@ -77,6 +78,16 @@ def test_every_builtin_world_loads_and_its_start_is_free():
     w = load_world("unknown-obstacles")
     assert w.start == (4.8, 3.0, 0.0) and w.goals["G3"] == (18.6, 27.6)
     assert all(not ob.known for ob in w.obstacles)
+
+
+def test_the_navigate_tuning_world_shares_nothing_with_the_reported_one():
+    tuning, reported = load_world("tuning-obstacles"), load_world("unknown-obstacles")
+    assert tuning.size == reported.size
+    assert all(not ob.known for ob in tuning.obstacles)
+    assert tuning.start[:2] != reported.start[:2]
+    assert not set(tuning.goals.values()) & set(reported.goals.values())
+    shapes = {tuple(map(tuple, ob.polygon)) for ob in reported.obstacles}
+    assert not any(tuple(map(tuple, ob.polygon)) in shapes for ob in tuning.obstacles)
 
 
 def test_unknown_world_names_the_built_in_ones():
