@@ -118,6 +118,31 @@ def msu_floor3() -> None:
     )
 
 
+def tuning_floor() -> None:
+    # The tuning split of the wall-following experiment (issue 13): a third floor, 56 m x 36 m,
+    # with none of floor 3's corners: a loop with a dog-leg, a T stub out of a long side and
+    # an L notch, so that settings chosen here are not chosen on the floor-3 runs reported.
+    loop = [(5, 4), (50, 4), (50, 18), (42, 18), (42, 32), (14, 32), (14, 24), (5, 24), (5, 4)]
+    stub = [(28, 32), (28, 35.5)]
+    side = [(50, 11), (54.5, 11)]
+    net = corridors([loop, stub, side])
+    write(
+        "tuning-floor",
+        {
+            "size": [56.0, 36.0],
+            "walls": rings(net),
+            "start": [8.0, 4.0, 0.0],
+            "goals": {"far-corner": [42.0, 32.0]},
+            "landmarks": [[5, 4], [50, 4], [42, 32], [5, 24]],
+            "meta": {
+                "loop": [[x, y] for x, y in loop],
+                "notes": "The tuning split of the wall-following experiment (issue 13): 2.4 m "
+                "corridors, a loop of none of msu-floor3's corners.",
+            },
+        },
+    )
+
+
 def scenarios_16() -> None:
     # 16 scenes on a 4 x 4 grid of 12 m cells (Fig. 5.8): each a short corridor situation with a
     # start (meta.scenarios) and a goal G1..G16.
@@ -475,6 +500,7 @@ if __name__ == "__main__":
     for make in (
         msu_floor2,
         msu_floor3,
+        tuning_floor,
         scenarios_16,
         corridor_obstacles,
         unknown_obstacles,
