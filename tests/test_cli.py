@@ -153,6 +153,24 @@ def test_experiment_barn_quick(tmp_path):
     assert m["learned_success"] >= 0.2
     assert 10.0 / 2.0 <= m["learned_time"] < 100.0
     assert m["learned_score"] > 0
+    # The scripted teacher, on a map it builds from its laser, never touches a cylinder.
+    assert m["oracle_collision"] == 0 and m["oracle_success"] >= 0.6
+
+
+def test_barn_robots_start_with_an_empty_map_and_learn_it_from_the_laser():
+    from dav.experiments.barn import laser_planner
+    from dav.world import load_world
+    from dav.world.robot import RobotSpec
+    from dav.world.sim import Simulator
+
+    world = load_world("barn-000")
+    planner = laser_planner(world)
+    assert not planner.grid.occupied.any()
+    assert planner.inflation == pytest.approx(0.43 / 2)  # the Jackal's inscribed radius
+    sim = Simulator(world, seed=0, robot=RobotSpec.jackal())
+    scan, laser = sim.last.scan, sim.laser
+    assert planner.observe(sim.pose, scan, laser.bearings, laser.max_range) > 0
+    assert planner.grid.occupied.any()
 
 
 def test_teach_serves_then_saves_and_replay_rebuilds_the_brain(tmp_path):

@@ -180,3 +180,39 @@ def test_planner_errors_name_the_problem():
         planner.plan((50.0, 2.0))
     with pytest.raises(ValueError, match="CostWeights.gamma"):
         CostWeights(gamma=-1.0)
+
+
+def test_inflation_blocks_the_cells_a_robot_centre_cannot_reach():
+    from dav.nav.planner import inflated
+
+    occ = np.zeros((9, 9), dtype=bool)
+    occ[4, 4] = True
+    blocked = inflated(occ, 2.0)
+    rows, cols = np.nonzero(blocked)
+    # Centre-to-centre within 2 cells of (4, 4): the 13 cells with dr^2 + dc^2 <= 4.
+    assert sorted(zip(rows - 4, cols - 4, strict=True)) == sorted(
+        (dr, dc) for dr in range(-2, 3) for dc in range(-2, 3) if dr * dr + dc * dc <= 4
+    )
+    assert inflated(occ, 0.0) is occ
+
+
+def test_an_inflated_planner_does_not_plan_through_a_gap_narrower_than_the_body():
+    from dav.world.grid import OccupancyGrid
+
+    # A 6 m x 4 m room split by a wall at x = 3 m with a 0.3 m gap in its middle.
+    occ = np.zeros((40, 60), dtype=bool)
+    occ[:, 30] = True
+    occ[20:23, 30] = False
+    grid = OccupancyGrid(occ, 0.1)
+    point = GridPlanner(grid)
+    point.plan((5.0, 2.0))
+    assert point.heading((1.0, 2.0, 0.0)) is not None  # a point passes the gap
+    body = GridPlanner(grid, inflation=0.215)  # the Jackal's inscribed radius
+    body.plan((5.0, 2.0))
+    assert body.heading((1.0, 2.0, 0.0)) is None  # its 0.43 m body does not
+    occ[17:26, 30] = False  # a 0.9 m gap: it does
+    wide = GridPlanner(grid, inflation=0.215)
+    wide.plan((5.0, 2.0))
+    assert wide.heading((1.0, 2.0, 0.0)) is not None
+    with pytest.raises(ValueError, match="inflation must be a length >= 0"):
+        GridPlanner(grid, inflation=-0.1)

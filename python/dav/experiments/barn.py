@@ -4,14 +4,21 @@
 The rules of the benchmark's README: a Jackal-sized robot (0.51 m x 0.43 m, 2 m/s) starts at
 ``start`` with the goal 10 m ahead; success within 1 m of it; failure on any collision or after
 100 s (counted here from the start, slightly stricter than from the first 0.1 m of motion);
-score = success * OT / clip(AT, 2 OT, 8 OT) with OT = path_length_m / 2. The test subset is the
-50 worlds 0, 6, ..., 294 with 10 runs each (``--quick``: 5 worlds, 1 run). The learned
-navigator is taught only on ``scenarios-16`` (with the Jackal's body and goal headings) and
-follows the grid planner; the dynamic window baseline follows the same planner.
+score = success * OT / clip(AT, c OT, 8 OT) with OT = path_length_m / 2, reported with the
+challenge's clip c = 2 (``score``) and with c = 4, that of the published DWA figure
+(``score_4ot``). The test subset is the 50 worlds 0, 6, ..., 294 with 10 runs each
+(``--quick``: 5 worlds, 1 run).
+
+The robot is told nothing of the world but its goal: the planner starts from an empty map (no
+obstacle, no wall) and builds it from the laser as it goes, as move_base's costmap does, and
+plans for the centre of a robot of the body's inscribed radius (``GridPlanner(inflation=...)``).
+Three drivers follow that planner: the learned navigator (taught only on ``scenarios-16``, with
+the Jackal's body and goal headings), the dynamic window baseline and the scripted teacher.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +31,7 @@ from dav.nav.drive import drive
 from dav.nav.dwa import DynamicWindow
 from dav.nav.navigator import Brain
 from dav.nav.oracle import Oracle
+from dav.nav.planner import GridPlanner
 from dav.world import load_world
 from dav.world.barn import name_of
 from dav.world.robot import RobotSpec
@@ -34,7 +42,7 @@ PUBLISHED_DWA = {
     "success": 0.88,
     "collision": 0.048,
     "timeout": 0.072,
-    "score": 0.1693,
+    "score_4ot": 0.1693,  # under the 4 OT clip
     "time": 33.47,
 }
 
@@ -45,17 +53,23 @@ def barn_world(index: int, folder: Path | None):
     return load_world(name if folder is None else folder / f"{name}.yaml")
 
 
+def laser_planner(world) -> GridPlanner:
+    """The planner of a robot told nothing but its goal: an empty map of the world's extent,
+    filled from the laser as it drives, planning for the Jackal's inscribed radius."""
+    empty = replace(world, walls=(), obstacles=())
+    return presets.planner(empty, inflation=JACKAL.footprint.width / 2)
+
+
 def one_run(args) -> dict:
     index, run, driver, brain_path, seed, folder = args
     world = barn_world(index, folder)
     sim = Simulator(world, seed=seed, robot=JACKAL)
-    planner = presets.planner(world, unknown=True)
+    planner = laser_planner(world)
     goal = world.goals["G1"]
     if driver == "dwa":
-        kw = {
-            "brain": None,
-            "controller": DynamicWindow(JACKAL, margin=0.05, horizon=1.0),
-        }
+        kw = {"brain": None, "controller": DynamicWindow(JACKAL, margin=0.05, horizon=1.0)}
+    elif driver == "oracle":
+        kw = {"brain": None, "controller": Oracle(JACKAL, margin=0.1)}
     else:
         kw = {"brain": Brain.load(brain_path), "controller": None}
     r = drive(
@@ -69,7 +83,7 @@ def one_run(args) -> dict:
         scope=5.0,
     )
     ot = world.benchmarks["barn"]["path_length_m"] / 2.0
-    score = float(r.success) * ot / float(np.clip(r.time, 2 * ot, 8 * ot))
+    score = {c: float(r.success) * ot / float(np.clip(r.time, c * ot, 8 * ot)) for c in (2, 4)}
     return {
         "world": index,
         "run": run,
@@ -77,7 +91,8 @@ def one_run(args) -> dict:
         "collision": r.collisions > 0,
         "timeout": not r.success and r.collisions == 0,
         "time": r.time,
-        "score": score,
+        "score": score[2],
+        "score_4ot": score[4],
     }
 
 
@@ -100,7 +115,7 @@ def run(ctx: Context) -> Report:
         brain_path = ctx.out / "brain-barn.dav"
         brain.save(brain_path)
         metrics = {}
-        for driver in ("learned", "dwa"):
+        for driver in ("learned", "dwa", "oracle"):
             jobs = [
                 (w, k, driver, brain_path, ctx.seed * 100_000 + w * 10 + k, ctx.worlds)
                 for w in worlds
@@ -114,7 +129,7 @@ def run(ctx: Context) -> Report:
             per_world = {}
             for res in results:
                 per_world.setdefault(res["world"], []).append(res)
-            for key in ("success", "collision", "timeout", "score"):
+            for key in ("success", "collision", "timeout", "score", "score_4ot"):
                 metrics[f"{driver}_{key}"] = float(
                     np.mean([np.mean([r[key] for r in rs]) for rs in per_world.values()])
                 )

@@ -57,12 +57,30 @@ def repulsion(occupied: np.ndarray, radius_cells: float) -> np.ndarray:
     return np.rint(fftconvolve(occupied.astype(np.float64), disk, mode="same"))
 
 
-class GridPlanner:
-    """Plans toward a goal on a copy of ``grid`` that it updates from laser scans."""
+def inflated(occupied: np.ndarray, radius_cells: float) -> np.ndarray:
+    """The cells within ``radius_cells`` of an occupied cell (centre to centre), occupied ones
+    included: where the centre of a robot of that radius cannot be."""
+    if radius_cells <= 0:
+        return occupied
+    return repulsion(occupied, radius_cells) > 0 if radius_cells >= 1 else occupied
 
-    def __init__(self, grid: OccupancyGrid, weights: CostWeights | None = None):
+
+class GridPlanner:
+    """Plans toward a goal on a copy of ``grid`` that it updates from laser scans.
+
+    ``inflation`` (metres) plans for the centre of a robot of that radius, as move_base's
+    costmap does with the robot's inscribed radius: cells nearer than it to an occupied cell
+    are never entered, so that no plan leads through a gap the body cannot pass. 0 plans for
+    a point, the thesis's planner (its costs, not its cells, keep the path off obstacles)."""
+
+    def __init__(
+        self, grid: OccupancyGrid, weights: CostWeights | None = None, *, inflation: float = 0.0
+    ):
+        if not (math.isfinite(inflation) and inflation >= 0):
+            raise ValueError(f"inflation must be a length >= 0 in metres, got {inflation}")
         self.grid = OccupancyGrid(grid.occupied.copy(), grid.resolution, grid.origin)
         self.weights = weights or CostWeights()
+        self.inflation = inflation
         self.core = _core.GridPlannerCore(
             *self.cell_costs(), self.weights.beta * grid.resolution, self.weights.gamma
         )
@@ -73,7 +91,8 @@ class GridPlanner:
         cost = w.alpha * occ.astype(np.float64)
         if w.delta > 0:
             cost = cost + w.delta * repulsion(occ, w.repulse_radius / self.grid.resolution)
-        return np.ascontiguousarray(cost), np.ascontiguousarray(occ)
+        blocked = inflated(occ, self.inflation / self.grid.resolution)
+        return np.ascontiguousarray(cost), np.ascontiguousarray(blocked)
 
     def cell(self, xy) -> tuple[int, int]:
         row, col = self.grid.cell_of(np.asarray(xy, dtype=np.float64)[:2])

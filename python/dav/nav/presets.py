@@ -64,7 +64,10 @@ def goal_teacher(robot: RobotSpec | None = None) -> Oracle:
     return Oracle(robot or RobotSpec.dav(), tolerance_v=0.15, tolerance_omega=0.2)
 
 
-def planner(world: World, *, unknown: bool = False, resolution: float = 0.1) -> GridPlanner:
+def planner(
+    world: World, *, unknown: bool = False, resolution: float = 0.1, inflation: float = 0.0
+) -> GridPlanner:
     """The grid planner of 5.3 on the world's map (``unknown``: with the obstacles it does
-    not know, as solid)."""
-    return GridPlanner(rasterise(world, resolution, unknown=unknown), PLANNER_COSTS)
+    not know, as solid; ``inflation``: see :class:`GridPlanner`)."""
+    grid = rasterise(world, resolution, unknown=unknown)
+    return GridPlanner(grid, PLANNER_COSTS, inflation=inflation)
