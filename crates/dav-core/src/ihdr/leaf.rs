@@ -337,7 +337,10 @@ mod tests {
         assert!(Prototypes::predict_lwr(&[&p], &[5.0], &fit, &mut out));
         assert_eq!(out[0], 1.0);
         assert!(Prototypes::predict_lwr(&[&p], &[0.55], &fit, &mut out));
-        assert!((out[0] - 0.55).abs() < 1e-10, "inside the data the fit is exact: {out:?}");
+        assert!(
+            (out[0] - 0.55).abs() < 1e-10,
+            "inside the data the fit is exact: {out:?}"
+        );
     }
 
     #[test]
