@@ -36,6 +36,10 @@ class Oracle:
     # (False: towards the more open side, as when boxed in; for a brain that is not told the
     # heading, to which a turn chosen by the heading would be noise).
     turn_to_heading: bool = True
+    # m/s between the speeds it considers: a faster body gets more of them, not coarser ones
+    # (with a 2 m/s body in steps of 0.5 m/s, its slowest arc, 1 m in the horizon, rarely fits
+    # in clutter, and it waits where 0.25 m/s would creep through).
+    speed_step: float = 0.25
 
     @property
     def v_max(self) -> float:
@@ -46,7 +50,9 @@ class Oracle:
         return self.robot.limits.omega_max
 
     def __post_init__(self) -> None:
-        v = np.linspace(0.0, self.v_max, 5)
+        if not (math.isfinite(self.speed_step) and self.speed_step > 0):
+            raise ValueError(f"speed_step must be a positive speed, got {self.speed_step}")
+        v = np.linspace(0.0, self.v_max, max(2, math.ceil(self.v_max / self.speed_step - 1e-9) + 1))
         w = np.linspace(-self.omega_max, self.omega_max, 13)
         self._v, self._w = (a.ravel() for a in np.meshgrid(v, w))
 
