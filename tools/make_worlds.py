@@ -303,9 +303,24 @@ def corridor_obstacles() -> None:
     )
 
 
+def obstacle_room(name: str, shapes, *, start, goals, notes: str) -> None:
+    """A 43 m x 30 m room of obstacles all unknown in advance (the navigate experiment's)."""
+    write(
+        name,
+        {
+            "size": [43.0, 30.0],
+            "walls": [[[0, 0], [43, 0], [43, 30], [0, 30], [0, 0]]],
+            "obstacles": [poly(s, known=False) for s in shapes],
+            "landmarks": [[0, 0], [43, 0], [43, 30], [0, 30], [21.5, 0], [21.5, 30]],
+            "start": start,
+            "goals": goals,
+            "meta": {"notes": notes},
+        },
+    )
+
+
 def unknown_obstacles() -> None:
     # Fig. 5.11: 43 m x 30 m, every obstacle unknown in advance, a U-shaped one hiding G3.
-    outer = [[[0, 0], [43, 0], [43, 30], [0, 30], [0, 0]]]
     u_shape = Polygon(
         [
             (15, 22),
@@ -329,25 +344,13 @@ def unknown_obstacles() -> None:
         [(33, 22), (35, 21), (36, 23), (34, 24)],
         [(38, 6), (41, 5), (41.5, 8), (39, 9)],
     ]
-    write(
+    obstacle_room(
         "unknown-obstacles",
-        {
-            "size": [43.0, 30.0],
-            "walls": outer,
-            "obstacles": [poly(s, known=False) for s in shapes],
-            "landmarks": [[0, 0], [43, 0], [43, 30], [0, 30], [21.5, 0], [21.5, 30]],
-            "start": [4.8, 3.0, 0.0],
-            "goals": {
-                "G1": [37.1, 25.0],
-                "G2": [29.6, 24.3],
-                "G3": [18.6, 27.6],
-                "G4": [16.2, 25.6],
-            },
-            "meta": {
-                "notes": "Fig. 5.11: the start and goals are the thesis's; the obstacles are "
-                "drawn after the figure, G3 and G4 inside the U-shaped one."
-            },
-        },
+        shapes,
+        start=[4.8, 3.0, 0.0],
+        goals={"G1": [37.1, 25.0], "G2": [29.6, 24.3], "G3": [18.6, 27.6], "G4": [16.2, 25.6]},
+        notes="Fig. 5.11: the start and goals are the thesis's; the obstacles are drawn after "
+        "the figure, G3 and G4 inside the U-shaped one.",
     )
 
 
@@ -356,7 +359,6 @@ def tuning_obstacles() -> None:
     # unknown-obstacles that shares none of its obstacles, start or goals, so that settings
     # chosen here are not chosen on the runs reported there. Its U opens downwards and hides
     # T3 and T4; T1 and T2 lie behind a wall-like obstacle and a scattered field.
-    outer = [[[0, 0], [43, 0], [43, 30], [0, 30], [0, 0]]]
     u_shape = Polygon(
         [
             (24, 3),
@@ -379,25 +381,13 @@ def tuning_obstacles() -> None:
         [(36, 23), (39, 23), (39, 27), (36, 27)],
         [(3, 5), (7, 4), (8, 7), (4, 8)],
     ]
-    write(
+    obstacle_room(
         "tuning-obstacles",
-        {
-            "size": [43.0, 30.0],
-            "walls": outer,
-            "obstacles": [poly(s, known=False) for s in shapes],
-            "landmarks": [[0, 0], [43, 0], [43, 30], [0, 30], [21.5, 0], [21.5, 30]],
-            "start": [3.0, 27.0, -0.5],
-            "goals": {
-                "T1": [27.0, 19.0],
-                "T2": [40.5, 19.0],
-                "T3": [27.0, 5.0],
-                "T4": [25.6, 7.2],
-            },
-            "meta": {
-                "notes": "The tuning split of the navigate experiment (issue 13): nothing "
-                "shared with unknown-obstacles; T3 and T4 inside the U."
-            },
-        },
+        shapes,
+        start=[3.0, 27.0, -0.5],
+        goals={"T1": [27.0, 19.0], "T2": [40.5, 19.0], "T3": [27.0, 5.0], "T4": [25.6, 7.2]},
+        notes="The tuning split of the navigate experiment (issue 13): nothing shared with "
+        "unknown-obstacles; T3 and T4 inside the U.",
     )
 
 
