@@ -47,6 +47,11 @@ PUBLISHED_DWA = {
 }
 
 
+# The window's speed follows the clutter (chosen on the tuning worlds 1, 13, ..., 289, none of
+# them in the test subset: success 0.60 there, against 0.16 at the body's top speed).
+BARN_DWA = DynamicWindow(JACKAL, margin=0.05, horizon=1.0, slow_clearance=3.0, slowest=0.05)
+
+
 def barn_world(index: int, folder: Path | None):
     """World ``index``: the package's, or ``folder``'s ``barn-NNN.yaml``."""
     name = name_of(index)
@@ -67,7 +72,7 @@ def one_run(args) -> dict:
     planner = laser_planner(world)
     goal = world.goals["G1"]
     if driver == "dwa":
-        kw = {"brain": None, "controller": DynamicWindow(JACKAL, margin=0.05, horizon=1.0)}
+        kw = {"brain": None, "controller": BARN_DWA}
     elif driver == "oracle":
         kw = {"brain": None, "controller": Oracle(JACKAL, margin=0.1)}
     else:

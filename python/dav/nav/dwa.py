@@ -28,6 +28,26 @@ class DynamicWindow:
     weights: tuple[float, float, float] = (0.8, 0.2, 0.3)  # heading, clearance, speed
     samples: tuple[int, int] = (7, 15)
     margin: float = 0.2  # least clearance (m) along an admissible arc
+    # With a side clearance (m), the window's top speed follows the clutter as the teacher's
+    # does: v_max * clip(nearest / slow_clearance, slowest, 1), nearest the least range less
+    # the body's half width. None: the body's top speed everywhere (a window that only sees
+    # one cycle ahead then enters clutter too fast to find an admissible arc in it).
+    slow_clearance: float | None = None
+    slowest: float = 0.1
+
+    def __post_init__(self) -> None:
+        if self.slow_clearance is not None and not self.slow_clearance > 0:
+            raise ValueError(f"slow_clearance must be > 0 m or None, got {self.slow_clearance}")
+        if not 0 < self.slowest <= 1:
+            raise ValueError(f"slowest must lie in (0, 1], got {self.slowest}")
+
+    def top_speed(self, ranges: np.ndarray) -> float:
+        """The fastest speed the window may hold for this scan (see ``slow_clearance``)."""
+        v_max = self.robot.limits.v_max
+        if self.slow_clearance is None:
+            return v_max
+        nearest = float(ranges.min()) - self.robot.footprint.half_width
+        return v_max * float(np.clip(nearest / self.slow_clearance, self.slowest, 1.0))
 
     def action(
         self,
@@ -39,9 +59,10 @@ class DynamicWindow:
     ) -> np.ndarray:
         lim = self.robot.limits
         v0, w0 = (float(c) for c in velocity)
+        top = self.top_speed(ranges)
         v = np.linspace(
-            max(0.0, v0 - lim.accel * self.dt),
-            min(lim.v_max, v0 + lim.accel * self.dt),
+            max(0.0, min(v0, top) - lim.accel * self.dt),
+            max(0.0, min(top, v0 + lim.accel * self.dt)),
             self.samples[0],
         )
         w = np.linspace(
