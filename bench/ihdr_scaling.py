@@ -50,7 +50,8 @@ def grow(make, X, y, checks, window, Xq, passes) -> list[dict]:
     """Per checkpoint: the best of ``passes`` fresh trees for the learning window (spawns make
     a short window's time lumpy), and of ``passes`` passes of the queries on the last tree."""
     learn_us = {stop: np.inf for stop in checks}
-    for _ in range(passes):
+    rows = []
+    for last in [False] * (passes - 1) + [True]:
         model, done = make(), 0
         for stop in checks:
             if stop - window > done:
@@ -59,28 +60,21 @@ def grow(make, X, y, checks, window, Xq, passes) -> list[dict]:
             model.partial_fit(X[stop - window : stop], y[stop - window : stop])
             learn_us[stop] = min(learn_us[stop], 1e6 * (time.perf_counter() - t0) / window)
             done = stop
-    rows = []
-    model, done = make(), 0
-    for stop in checks:
-        model.partial_fit(X[done:stop], y[done:stop])
-        done = stop
-        query_us = np.inf
-        for _ in range(passes):
-            t0 = time.perf_counter()
-            model.predict(Xq)
-            query_us = min(query_us, 1e6 * (time.perf_counter() - t0) / len(Xq))
-        s = model.tree_stats()
-        per = s["bytes"] / s["prototypes"]
-        rows.append(
-            {
-                "samples": stop,
-                "learn_us": learn_us[stop],
-                "query_us": query_us,
-                "bytes_per_prototype": per,
-                **s,
-            }
-        )
-    return rows
+            if last:
+                rows.append({"samples": stop, "query_us": best_query(model, Xq, passes)})
+                s = model.tree_stats()
+                rows[-1] |= {"bytes_per_prototype": s["bytes"] / s["prototypes"], **s}
+    return [r | {"learn_us": learn_us[r["samples"]]} for r in rows]
+
+
+def best_query(model, Xq, passes: int) -> float:
+    """The best time of ``passes`` passes over the queries, in us a query."""
+    best = np.inf
+    for _ in range(passes):
+        t0 = time.perf_counter()
+        model.predict(Xq)
+        best = min(best, 1e6 * (time.perf_counter() - t0) / len(Xq))
+    return best
 
 
 def main() -> None:

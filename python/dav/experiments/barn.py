@@ -49,6 +49,7 @@ PUBLISHED_DWA = {
 
 # The window's speed follows the clutter (chosen on the tuning worlds 1, 13, ..., 289, none of
 # them in the test subset: success 0.60 there, against 0.16 at the body's top speed).
+BARN_TEACHER = Oracle(JACKAL, margin=0.1)  # teaches the learned navigator, and drives itself
 BARN_DWA = DynamicWindow(JACKAL, margin=0.05, horizon=1.0, slow_clearance=3.0, slowest=0.05)
 
 
@@ -74,7 +75,7 @@ def one_run(args) -> dict:
     if driver == "dwa":
         kw = {"brain": None, "controller": BARN_DWA}
     elif driver == "oracle":
-        kw = {"brain": None, "controller": Oracle(JACKAL, margin=0.1)}
+        kw = {"brain": None, "controller": BARN_TEACHER}
     else:
         kw = {"brain": Brain.load(brain_path), "controller": None}
     r = drive(
@@ -114,9 +115,8 @@ def check_folder(folder: Path) -> None:
 def run(ctx: Context) -> Report:
     worlds = TEST_WORLDS[: 5 if ctx.quick else 50]
     runs = 1 if ctx.quick else 10
-    teacher = Oracle(JACKAL, margin=0.1)
     with ctx.progress() as bar:
-        brain = brain_with_headings(ctx, bar, robot=JACKAL, teacher=teacher)
+        brain = brain_with_headings(ctx, bar, robot=JACKAL, teacher=BARN_TEACHER)
         brain_path = ctx.out / "brain-barn.dav"
         brain.save(brain_path)
         metrics = {}

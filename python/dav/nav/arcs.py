@@ -103,3 +103,13 @@ def robot_arc_clearance(
         limits=(lim.accel, lim.alpha),
         cap=cap,
     )
+
+
+def clutter_speed(
+    ranges: np.ndarray, robot: RobotSpec, slow_clearance: float, slowest: float
+) -> float:
+    """The top speed a careful driver allows in clutter (thesis 5.6: the trainers slowed down in
+    tight places): v_max * clip(nearest / slow_clearance, slowest, 1), nearest the least range
+    less the body's half width."""
+    nearest = float(ranges.min()) - robot.footprint.half_width
+    return robot.limits.v_max * float(np.clip(nearest / slow_clearance, slowest, 1.0))

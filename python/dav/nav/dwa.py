@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dav.geometry import wrap
-from dav.nav.arcs import robot_arc_clearance, scan_points
+from dav.nav.arcs import clutter_speed, robot_arc_clearance, scan_points
 from dav.world.robot import RobotSpec
 
 
@@ -29,9 +29,8 @@ class DynamicWindow:
     samples: tuple[int, int] = (7, 15)
     margin: float = 0.2  # least clearance (m) along an admissible arc
     # With a side clearance (m), the window's top speed follows the clutter as the teacher's
-    # does: v_max * clip(nearest / slow_clearance, slowest, 1), nearest the least range less
-    # the body's half width. None: the body's top speed everywhere (a window that only sees
-    # one cycle ahead then enters clutter too fast to find an admissible arc in it).
+    # does (`arcs.clutter_speed`). None: the body's top speed everywhere (a window that only
+    # sees one cycle ahead then enters clutter too fast to find an admissible arc in it).
     slow_clearance: float | None = None
     slowest: float = 0.1
 
@@ -43,11 +42,9 @@ class DynamicWindow:
 
     def top_speed(self, ranges: np.ndarray) -> float:
         """The fastest speed the window may hold for this scan (see ``slow_clearance``)."""
-        v_max = self.robot.limits.v_max
         if self.slow_clearance is None:
-            return v_max
-        nearest = float(ranges.min()) - self.robot.footprint.half_width
-        return v_max * float(np.clip(nearest / self.slow_clearance, self.slowest, 1.0))
+            return self.robot.limits.v_max
+        return clutter_speed(ranges, self.robot, self.slow_clearance, self.slowest)
 
     def action(
         self,

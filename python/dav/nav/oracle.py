@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dav.geometry import wrap
-from dav.nav.arcs import robot_arc_clearance, scan_points
+from dav.nav.arcs import clutter_speed, robot_arc_clearance, scan_points
 from dav.world.robot import RobotSpec
 
 CLEARANCE_CAP = 1.0  # m: the oracle's scores stop caring about clearance beyond this
@@ -76,8 +76,7 @@ class Oracle:
         velocity (v, omega)."""
         pts = scan_points(ranges[::2], bearings[::2], max_range)
         free, clear = self._clearance(pts, self._v, self._w, velocity)
-        nearest = float(ranges.min()) - self.robot.footprint.half_width
-        room = self.v_max * float(np.clip(nearest / self.slow_clearance, 0.25, 1.0))
+        room = clutter_speed(ranges, self.robot, self.slow_clearance, 0.25)
         # A careful driver also slows down to turn towards a heading far off its nose.
         turning = self.v_max * float(np.clip(1.0 - abs(heading) / (math.pi / 2), 0.2, 1.0))
         forward = (free >= self.horizon) & (clear >= self.margin) & (self._v > 0)

@@ -60,9 +60,9 @@ def repulsion(occupied: np.ndarray, radius_cells: float) -> np.ndarray:
 def inflated(occupied: np.ndarray, radius_cells: float) -> np.ndarray:
     """The cells within ``radius_cells`` of an occupied cell (centre to centre), occupied ones
     included: where the centre of a robot of that radius cannot be."""
-    if radius_cells <= 0:
+    if radius_cells < 1:  # no neighbour's centre is that near
         return occupied
-    return repulsion(occupied, radius_cells) > 0 if radius_cells >= 1 else occupied
+    return repulsion(occupied, radius_cells) > 0
 
 
 class GridPlanner:

@@ -232,10 +232,16 @@ impl Prototypes {
         let mut zy = vec![0.0; p * dim_y];
         let mut z = vec![0.0; p];
         let mut total = 0.0;
+        // The range of the neighbours' outputs, which the estimate may not leave.
+        let (mut lo, mut hi) = (vec![f64::INFINITY; dim_y], vec![f64::NEG_INFINITY; dim_y]);
         for &(si, i, d) in &items {
             let (s, i) = (sets[si as usize], i as usize);
             let wi = s.count[i] as f64 * (-d / h).exp();
             total += wi;
+            for (o, &yo) in s.y(i).iter().enumerate() {
+                lo[o] = lo[o].min(yo);
+                hi[o] = hi[o].max(yo);
+            }
             for (j, zj) in z.iter_mut().take(k).enumerate() {
                 *zj = s.u(i)[j] - u[j];
             }
@@ -248,13 +254,6 @@ impl Prototypes {
                 for (o, yo) in s.y(i).iter().enumerate() {
                     zy[r * dim_y + o] += wz * yo;
                 }
-            }
-        }
-        let (mut lo, mut hi) = (vec![f64::INFINITY; dim_y], vec![f64::NEG_INFINITY; dim_y]);
-        for &(si, i, _) in &items {
-            for (o, &yo) in sets[si as usize].y(i as usize).iter().enumerate() {
-                lo[o] = lo[o].min(yo);
-                hi[o] = hi[o].max(yo);
             }
         }
         let lambda = fit.ridge * total * h * h;
