@@ -1,6 +1,7 @@
 """The ``dav`` command line, run as a user would."""
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -126,12 +127,39 @@ def test_experiment_crowd_quick(tmp_path):
     for name in ("learned", "dwa", "oracle"):
         # A pass runs the corridor's length (26 m between the ends, within 2 m of each).
         assert m[f"{name}_path_length"] >= 26.0 * m[f"{name}_passes"]
-    # The scripted teacher walks the crowd for the 3 minutes unharmed, end to end; the
-    # obstacle-avoidance brain wanders it too (an untaught one never moves, and one that
-    # turned back at the first person would pass nowhere).
-    assert m["oracle_collisions"] == 0 and m["oracle_passes"] >= 1
-    assert m["learned_passes"] >= 1
+    # The teacher of walking people walks the crowd unharmed, end to end and back, and never
+    # waits long for anyone (the plain oracle stood for minutes beside a person who waited for
+    # it); the brain it taught in the other corridor does the same here (an untaught brain
+    # never moves, one that learned to stop by people stops for good, one that turns into a
+    # lane meets someone).
+    assert m["taught_samples"] == 2000
+    for name in ("oracle", "learned"):
+        assert m[f"{name}_collisions"] == 0 and m[f"{name}_passes"] >= 2
+        assert m[f"{name}_longest_stop"] < 5.0
     assert (tmp_path / "brain-crowd.dav").exists()
+
+
+def test_a_collision_with_a_person_behind_the_scan_line_is_told_apart():
+    from dav.experiments.crowd import Watch
+    from dav.world import load_world
+    from dav.world.sim import Simulator
+
+    world = load_world("crowd")  # its first walker starts at (28, 2.3), radius 0.25 m
+    sim = Simulator(world, seed=0)
+    watch = Watch(sim)
+    assert watch._behind(np.array([28.65, 2.3, 0.0]))  # 5 cm behind Dav's 0.35 m half length
+    assert not watch._behind(np.array([28.65, 2.3, math.pi]))  # facing the person
+    assert not watch._behind(np.array([29.0, 2.3, 0.0]))  # 0.4 m off: nothing touched
+
+
+def test_the_corridor_route_turns_back_short_of_each_end_wall():
+    from dav.experiments.crowd import corridor_route
+    from dav.world import load_world
+
+    route = corridor_route(load_world("crowd"))
+    assert route.length == pytest.approx(2 * (30.0 - 1.2) + 2 * 0.1)
+    assert route.heading((15.0, 1.45, 0.0)) == pytest.approx(0.0, abs=1e-9)  # out along y 1.45
+    assert route.points[:, 0].min() == 0.6 and route.points[:, 0].max() == 29.4
 
 
 def test_a_pass_runs_from_one_end_of_the_corridor_to_the_other():

@@ -458,32 +458,55 @@ def corner_37x24() -> None:
     )
 
 
+def people_corridor(name: str, length: int, people: list[dict], notes: str) -> None:
+    """A 3 m wide corridor of ``length`` m with people walking its two lanes."""
+    walls = [
+        [[0, 0], [length, 0]],
+        [[0, 3], [length, 3]],
+        [[0, 0], [0, 3]],
+        [[length, 0], [length, 3]],
+    ]
+    write(
+        name,
+        {
+            "size": [float(length), 3.0],
+            "walls": walls,
+            "people": people,
+            "start": [1.0, 1.5, 0.0],
+            "goals": {"end": [length - 1.0, 1.5]},
+            "meta": {"notes": notes},
+        },
+    )
+
+
+def walker(x0: float, x1: float, y: float, speed: float) -> dict:
+    """A person walking from x0 to x1 and back along y, for ever."""
+    return {"path": [[r(x0), y], [r(x1), y]], "speed": r(speed), "radius": 0.25, "loop": True}
+
+
 def crowd() -> None:
     # Fig. 5.10: a 30 m x 3 m corridor with people walking both ways.
-    walls = [[[0, 0], [30, 0]], [[0, 3], [30, 3]], [[0, 0], [0, 3]], [[30, 0], [30, 3]]]
     people = []
     for i in range(8):
         y = 0.7 if i % 2 else 2.3
         x0, x1 = (2 + 3 * i, 28) if i % 2 else (28 - 3 * i, 2)
-        people.append(
-            {
-                "path": [[r(x0), y], [r(x1), y]],
-                "speed": r(0.6 + 0.1 * (i % 4)),
-                "radius": 0.25,
-                "loop": True,
-            }
-        )
-    write(
-        "crowd",
-        {
-            "size": [30.0, 3.0],
-            "walls": walls,
-            "people": people,
-            "start": [1.0, 1.5, 0.0],
-            "goals": {"end": [29.0, 1.5]},
-            "meta": {"notes": "Fig. 5.10: students walking both ways in a 3 m corridor."},
-        },
-    )
+        people.append(walker(x0, x1, y, 0.6 + 0.1 * (i % 4)))
+    people_corridor("crowd", 30, people, "Fig. 5.10: students walking both ways in a 3 m corridor.")
+
+
+def tuning_crowd() -> None:
+    # The crowd's tuning and teaching corridor (issue 13): shorter, six people at other speeds
+    # and turning points; no person of `crowd` walks here.
+    people = [
+        walker(3.0, 21.0, 0.7, 0.5),
+        walker(20.0, 4.0, 2.3, 0.95),
+        walker(9.0, 22.0, 0.7, 0.8),
+        walker(14.0, 2.0, 2.3, 0.65),
+        walker(2.5, 12.0, 0.7, 1.0),
+        walker(22.0, 8.0, 2.3, 0.55),
+    ]
+    notes = "Teaching and tuning for the crowd experiment: a 24 m x 3 m corridor, six walkers."
+    people_corridor("tuning-crowd", 24, people, notes)
 
 
 if __name__ == "__main__":
@@ -498,6 +521,7 @@ if __name__ == "__main__":
         planner_30x25,
         corner_37x24,
         crowd,
+        tuning_crowd,
     ):
         make()
     print("\n".join(sorted(p.name for p in OUT.glob("*.yaml"))))

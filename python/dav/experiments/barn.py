@@ -12,26 +12,37 @@ challenge's clip c = 2 (``score``) and with c = 4, that of the published DWA fig
 The robot is told nothing of the world but its goal: the planner starts from an empty map (no
 obstacle, no wall) and builds it from the laser as it goes, as move_base's costmap does, and
 plans for the centre of a robot of the body's inscribed radius (``GridPlanner(inflation=...)``).
-Three drivers follow that planner: the learned navigator (taught only on ``scenarios-16``, with
-the Jackal's body and goal headings), the dynamic window baseline and the scripted teacher.
+Three drivers follow that planner: the learned navigator, the dynamic window baseline and the
+scripted teacher.
+
+The learned navigator is taught as the learning-based entries of the benchmark are, on the 250
+worlds outside the test subset (:data:`TRAINING_WORLDS`; ``--quick``: 12 of them, one pass): in
+each, in turn, the brain drives from the start towards the goal on the same laser-built plan
+while the teacher imposes its action whenever the brain's is unsafe or off the mark (thesis
+5.4's on-line teaching; in the learning literature, DAgger's states visited by the learner), a
+visit ending at the goal, at a collision or after 100 s. Its settings (the brain's attention
+threshold and reach, the passes over the worlds) were chosen by ``bench/barn_tuning.py``, on a
+brain taught on 225 of those worlds and driven on the other 25 (:data:`TUNING_WORLDS`).
 """
 
 from __future__ import annotations
 
+import csv
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from dav.experiments.lessons import brain_with_headings
+from dav.experiments.lessons import visit_scene
 from dav.experiments.parallel import map_runs
 from dav.experiments.runner import Context, Report
 from dav.nav import presets
-from dav.nav.drive import drive
+from dav.nav.drive import Episode, drive
 from dav.nav.dwa import DynamicWindow
 from dav.nav.navigator import Brain
 from dav.nav.oracle import Oracle
 from dav.nav.planner import GridPlanner
+from dav.plotting import figure, save
 from dav.world import load_world
 from dav.world.barn import name_of
 from dav.world.robot import RobotSpec
@@ -66,6 +77,38 @@ def laser_planner(world) -> GridPlanner:
     return presets.planner(empty, inflation=JACKAL.footprint.width / 2)
 
 
+TEST_WORLDS = list(range(0, 300, 6))  # the benchmark's 50-world test subset
+TRAINING_WORLDS = [w for w in range(300) if w % 6]  # the 250 others, to teach on
+TUNING_WORLDS = list(range(1, 300, 12))  # 25 training worlds held out while choosing settings
+TEACHING_PASSES = 2  # over the training worlds (bench/barn_tuning.py)
+SECONDS = 100.0  # the benchmark's time limit, and a teaching visit's
+
+
+def teach_on_worlds(
+    brain: Brain, worlds, *, passes: int, seed: int, folder: Path | None = None, on_world=None
+) -> Brain:
+    """Teaches ``brain`` on each of ``worlds`` in turn, ``passes`` times over (see the module
+    docstring); the simulators' seeds are drawn from ``seed``. ``on_world()`` is called after
+    each visit (progress)."""
+    for p in range(passes):
+        for w in worlds:
+            world = barn_world(w, folder)
+            sim = Simulator(world, seed=seed * 1_000_000 + p * 1000 + w, robot=JACKAL)
+            run = Episode(
+                sim,
+                brain,
+                goal=world.goals["G1"],
+                goal_radius=1.0,
+                planner=laser_planner(world),
+                scope=5.0,
+                teacher=BARN_TEACHER,
+            )
+            visit_scene(run, int(SECONDS / run.dt))
+            if on_world is not None:
+                on_world()
+    return brain
+
+
 def one_run(args) -> dict:
     index, run, driver, brain_path, seed, folder = args
     world = barn_world(index, folder)
@@ -82,7 +125,7 @@ def one_run(args) -> dict:
         sim,
         kw["brain"],
         controller=kw["controller"],
-        seconds=100.0,
+        seconds=SECONDS,
         goal=goal,
         goal_radius=1.0,
         planner=planner,
@@ -102,25 +145,38 @@ def one_run(args) -> dict:
     }
 
 
-TEST_WORLDS = list(range(0, 300, 6))  # the benchmark's 50-world test subset
-
-
 def check_folder(folder: Path) -> None:
-    """Raises ValueError naming the first test world that ``folder`` lacks."""
-    for index in TEST_WORLDS:
+    """Raises ValueError naming the first world of the benchmark that ``folder`` lacks (the
+    test subset is driven, the others are taught on)."""
+    for index in sorted(TEST_WORLDS + TRAINING_WORLDS):
         if not (folder / f"{name_of(index)}.yaml").is_file():
-            raise ValueError(f"{folder} has no {name_of(index)}.yaml (the test subset needs it)")
+            role = "the test subset" if index in TEST_WORLDS else "teaching"
+            raise ValueError(f"{folder} has no {name_of(index)}.yaml ({role} needs it)")
 
 
 def run(ctx: Context) -> Report:
     worlds = TEST_WORLDS[: 5 if ctx.quick else 50]
     runs = 1 if ctx.quick else 10
+    teaching, passes = (
+        (TRAINING_WORLDS[:12], 1) if ctx.quick else (TRAINING_WORLDS, TEACHING_PASSES)
+    )
     with ctx.progress() as bar:
-        brain = brain_with_headings(ctx, bar, robot=JACKAL, teacher=BARN_TEACHER)
+        task = bar.add_task(
+            f"teaching on {len(teaching)} training worlds, {passes} passes",
+            total=len(teaching) * passes,
+        )
+        brain = teach_on_worlds(
+            presets.goal_brain(),
+            teaching,
+            passes=passes,
+            seed=ctx.seed,
+            folder=ctx.worlds,
+            on_world=lambda: bar.advance(task),
+        )
         brain_path = ctx.out / "brain-barn.dav"
         brain.save(brain_path)
-        metrics = {}
-        for driver in ("learned", "dwa", "oracle"):
+        metrics, rows = {}, []
+        for driver in DRIVERS:
             jobs = [
                 (w, k, driver, brain_path, ctx.seed * 100_000 + w * 10 + k, ctx.worlds)
                 for w in worlds
@@ -134,6 +190,8 @@ def run(ctx: Context) -> Report:
             per_world = {}
             for res in results:
                 per_world.setdefault(res["world"], []).append(res)
+            for w, rs in sorted(per_world.items()):
+                rows.append({"world": w, "driver": driver} | per_world_row(rs))
             for key in ("success", "collision", "timeout", "score", "score_4ot"):
                 metrics[f"{driver}_{key}"] = float(
                     np.mean([np.mean([r[key] for r in rs]) for rs in per_world.values()])
@@ -141,7 +199,56 @@ def run(ctx: Context) -> Report:
             times = [r["time"] for r in results if r["success"]]
             metrics[f"{driver}_time"] = float(np.mean(times)) if times else float("nan")
     metrics["worlds"], metrics["runs_per_world"] = len(worlds), runs
+    metrics["taught_worlds"], metrics["taught_samples"] = len(teaching), brain.samples
+    write_per_world(ctx.out / "per-world.csv", rows)
     notes = {
         f"dwa_{k}": f"published DWA (move_base, Gazebo): {v}" for k, v in PUBLISHED_DWA.items()
     }
-    return Report(metrics=metrics, thesis={}, notes=notes)
+    return Report(metrics=metrics, thesis={}, notes=notes, plots=[plot_per_world(ctx.out, rows)])
+
+
+DRIVERS = {"learned": "learned navigator", "dwa": "our dynamic window", "oracle": "teacher"}
+OUTCOMES = ("success", "collision", "timeout")
+
+
+def per_world_row(results: list[dict]) -> dict:
+    """A world's rates of each outcome over its runs, and its successes' mean time (s)."""
+    row = {k: float(np.mean([r[k] for r in results])) for k in OUTCOMES}
+    times = [r["time"] for r in results if r["success"]]
+    return row | {"time": round(float(np.mean(times)), 2) if times else float("nan")}
+
+
+def write_per_world(path: Path, rows: list[dict]) -> None:
+    """Each driver's outcome rates and time in each test world, one CSV row a (world, driver)."""
+    with path.open("w", newline="") as f:
+        writer = csv.DictWriter(f, ["world", "driver", *OUTCOMES, "time"])
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def plot_per_world(out: Path, rows: list[dict]) -> Path:
+    """The drivers' success, collision and timeout rates world by world, stacked."""
+    fig, axes = figure(ncols=1, width=10.0, height=1.2 + 1.4 * len(DRIVERS))
+    ax = axes[0]
+    colours = {"success": "tab:green", "collision": "tab:red", "timeout": "tab:grey"}
+    worlds = sorted({r["world"] for r in rows})
+    for i, driver in enumerate(DRIVERS):
+        mine = {r["world"]: r for r in rows if r["driver"] == driver}
+        bottom = np.zeros(len(worlds))
+        for key in OUTCOMES:
+            rate = np.array([mine[w][key] if w in mine else 0.0 for w in worlds])
+            label = key if i == 0 else None
+            ax.bar(
+                np.arange(len(worlds)),
+                rate * 0.8,
+                0.8,
+                bottom=i + bottom,
+                color=colours[key],
+                label=label,
+            )
+            bottom += rate * 0.8
+    ax.set_yticks(np.arange(len(DRIVERS)) + 0.4, list(DRIVERS.values()))
+    ax.set_xticks(np.arange(len(worlds)), [str(w) for w in worlds], fontsize=5, rotation=90)
+    ax.set_xlabel("test world")
+    ax.legend(fontsize=7, ncols=3, loc="lower center", bbox_to_anchor=(0.5, 1.0))
+    return save(fig, out / "per-world.png")

@@ -1,28 +1,47 @@
 """Experiment ``crowd``: moving among walking people (thesis Example 2, Fig. 5.10).
 
-As in the thesis's Example 2, the robot's only goal is to move safely: its brain maps the
-laser map and its own speed to the command, with no heading (taught as the ``attention``
-experiment teaches its attentive tree, on ``scenarios-16``), and it wanders the ``crowd``
-corridor for 30 simulated minutes (3 with ``--quick``, still taught on 2,000 samples) while
-eight people walk both ways. The figures are the collisions and the passes (runs from one end
-of the corridor to the other), for the learned navigator, the dynamic window baseline and the
-scripted teacher, all three wandering (heading straight ahead).
+Example 2's robot moves safely where "a human guides global motion but local motion is
+autonomous" (5.5.2). The global guidance here is the corridor's direction of travel: a
+heading along its centreline that turns back at each end (:func:`corridor_route`), told to the
+teacher and, in its context, to the brain. The brain (attention at T, nearest-prototype leaves,
+:func:`~dav.nav.presets.new_brain`) is taught by the teacher of walking people
+(:func:`~dav.nav.presets.crowd_teacher`: it tracks them from scan to scan, yields to those
+walking into its way and leaves one who stopped beside it) in the crowd's own teaching and
+tuning corridor, ``tuning-crowd`` (24 m, six other walkers), until it has 4,655 corrections,
+as many as the thesis's Dav (2,000 with ``--quick``). "The testing scenarios were not the same
+as the training scenarios": it then wanders ``crowd`` (30 m, eight walkers both ways in two
+lanes, who wait when the robot is in their way) for 30 simulated minutes (3 with ``--quick``),
+as do the teacher itself and the dynamic window baseline on the same heading.
+
+Counted for each: collisions (those with a person behind the laser's scan line, whom no
+180-degree scan shows, also apart as ``blind``), passes from one end of the corridor to the
+other, path length, least clearance, and the longest stop (a person and the robot that wait
+for each other show as a long one).
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
+
 import numpy as np
 
-from dav.experiments.lessons import DRIVER_NAMES, drivers, teach
+from dav.experiments.lessons import DRIVER_NAMES, visit_scene
 from dav.experiments.runner import Context, Report
 from dav.nav import presets
-from dav.nav.drive import drive
+from dav.nav.controller import Teacher
+from dav.nav.drive import Episode, drive
+from dav.nav.dwa import DynamicWindow
+from dav.nav.route import Route
 from dav.plotting import figure, save
 from dav.world import load_world
 from dav.world.draw import draw_trajectory, draw_world
 from dav.world.sim import Simulator
 
 END = 2.0  # m: a pass ends within this distance of the corridor's far end
+SAMPLES = 4655  # corrections the thesis's Dav was taught for Example 2 (5.5.2)
+VISIT = 3000  # cycles of a teaching visit (5 minutes)
+TEACHING_WORLD = "tuning-crowd"
 
 
 def passes(x: np.ndarray, length: float) -> int:
@@ -33,30 +52,119 @@ def passes(x: np.ndarray, length: float) -> int:
     return int(np.count_nonzero(np.diff(visits))) if len(visits) else 0
 
 
+def corridor_route(world) -> Route:
+    """There and back along the corridor's centreline, turning 0.6 m from each end wall (Dav's
+    turn on the spot sweeps 0.5 m): a thin loop, its two sides 0.1 m apart."""
+    length, middle = world.size[0], world.size[1] / 2
+    ends = (0.6, length - 0.6)
+    points = [(ends[0], middle - 0.05), (ends[1], middle - 0.05)]
+    points += [(ends[1], middle + 0.05), (ends[0], middle + 0.05)]
+    return Route(points, lookahead=1.0)
+
+
+def teach_in_crowd(
+    brain,
+    samples: int,
+    seed: int,
+    *,
+    teacher: Callable[[], Teacher] = presets.crowd_teacher,
+    give_heading: bool = True,
+):
+    """Teaches ``brain`` in :data:`TEACHING_WORLD` until it has ``samples`` corrections: the
+    brain drives along the corridor's route, a fresh ``teacher()`` corrects it, each visit
+    starting in turn at one end, at the other, or halfway, for at most :data:`VISIT` cycles or
+    until a collision. The brain is told the route's heading with ``give_heading``."""
+    world = load_world(TEACHING_WORLD)
+    length, middle = world.size[0], world.size[1] / 2
+    starts = [(1.0, middle, 0.0), (length - 1.0, middle, math.pi), (length / 2, middle, 0.0)]
+    visit = 0
+    while brain.samples < samples:
+        sim = Simulator(world, seed=seed * 1000 + 500 + visit, start=starts[visit % len(starts)])
+        run = Episode(
+            sim,
+            brain,
+            route=corridor_route(world),
+            heading_in_context=give_heading,
+            teacher=teacher(),
+        )
+        visit_scene(run, VISIT, enough=lambda: brain.samples >= samples)
+        visit += 1
+    return brain
+
+
+class Watch:
+    """Per-cycle bookkeeping of a run in the crowd: collisions with a person behind the scan
+    line, and the longest time the robot stood still."""
+
+    def __init__(self, sim: Simulator, dt: float = 0.1):
+        self.sim, self.dt = sim, dt
+        self.blind, self.longest, self._still = 0, 0.0, 0.0
+        self._pose = sim.pose.copy()
+        self._touching = False
+
+    def __call__(self, cycle) -> None:
+        pose = cycle.result.pose
+        moved = np.abs(pose - self._pose)
+        self._pose = pose.copy()
+        self._still = self._still + self.dt if moved.max() < 1e-3 else 0.0
+        self.longest = max(self.longest, self._still)
+        touching = cycle.result.collision
+        if touching and not self._touching and self._behind(pose):
+            self.blind += 1
+        self._touching = touching
+
+    def _behind(self, pose) -> bool:
+        """Is the person nearest the footprint behind the laser (robot frame x < 0)?"""
+        c = self.sim.circles()
+        if not len(c):
+            return False
+        gaps = self.sim.footprint.distance_to(pose, c[:, 0], c[:, 1]) - c[:, 2]
+        i = int(np.argmin(gaps))
+        if gaps[i] > 0.1:
+            return False  # a wall was touched, not a person
+        dx, dy = c[i, 0] - pose[0], c[i, 1] - pose[1]
+        return math.cos(pose[2]) * dx + math.sin(pose[2]) * dy < 0
+
+
 def run(ctx: Context) -> Report:
     world = load_world("crowd")
     seconds = 180.0 if ctx.quick else 1800.0
+    samples = 2000 if ctx.quick else SAMPLES
     with ctx.progress() as bar:
-        task = bar.add_task("teaching obstacle avoidance on scenarios-16", total=1)
-        brain = presets.avoidance_brain()
-        teach([brain], ctx, 2000)  # even --quick: 600 samples do not pass
+        task = bar.add_task(f"teaching among walkers in {TEACHING_WORLD}", total=1)
+        brain = teach_in_crowd(presets.new_brain(presets.THRESHOLD), samples, ctx.seed)
         bar.advance(task)
         brain.save(ctx.out / "brain-crowd.dav")
-        controllers = drivers(brain)
+        controllers = {
+            "learned": {"brain": brain},
+            "dwa": {"brain": None, "controller": DynamicWindow()},
+            "oracle": {"brain": None, "controller": presets.crowd_teacher()},
+        }
         task = bar.add_task(
             f"{seconds / 60:.0f} simulated minutes in the crowd", total=len(controllers)
         )
         metrics, trails = {}, {}
         for name, driver in controllers.items():
             sim = Simulator(world, seed=ctx.seed)
-            r = drive(sim, **driver, seconds=seconds, stop_on_collision=False)
+            watch = Watch(sim)
+            r = drive(
+                sim,
+                **driver,
+                route=corridor_route(world),
+                seconds=seconds,
+                stop_on_collision=False,
+                on_cycle=watch,
+            )
             trails[name] = r.trajectory
             metrics[f"{name}_collisions"] = float(r.collisions)
+            metrics[f"{name}_blind_collisions"] = float(watch.blind)
             metrics[f"{name}_passes"] = float(passes(r.trajectory[:, 0], world.size[0]))
             metrics[f"{name}_path_length"] = r.path_length
             metrics[f"{name}_min_clearance"] = r.min_clearance
+            metrics[f"{name}_longest_stop"] = watch.longest
             bar.advance(task)
     metrics["minutes"] = seconds / 60
+    metrics["taught_samples"] = float(brain.samples)
     fig, axes = figure(ncols=1, width=9.0, height=2.2)
     draw_world(axes[0], world)
     for name in controllers:

@@ -10,6 +10,8 @@ trainers corrected the robot). The loop is :class:`~dav.nav.drive.Episode`'s.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from dav.experiments.runner import Context
@@ -68,13 +70,19 @@ def teach(
             teacher=teacher,
             on_lesson=lesson,
         )
-        for _ in range(VISIT):
-            if len(log["action"]) >= samples or run.at_goal:
-                break
-            if run.cycle().result.collision:
-                break
+        visit_scene(run, VISIT, enough=lambda: len(log["action"]) >= samples)
         visit += 1
     return {k: np.array(v) for k, v in log.items()}
+
+
+def visit_scene(run: Episode, cycles: int, enough: Callable[[], bool] = lambda: False) -> None:
+    """Drives a teaching episode for at most ``cycles`` cycles: until its goal, a collision (the
+    lesson of a scene ends where the robot touched something) or ``enough()``."""
+    for _ in range(cycles):
+        if enough() or run.at_goal:
+            break
+        if run.cycle().result.collision:
+            break
 
 
 def brain_with_headings(

@@ -64,6 +64,14 @@ class Oracle:
         free, clear = robot_arc_clearance(pts, v, w, robot, horizon, velocity, CLEARANCE_CAP)
         return free, np.minimum(clear, CLEARANCE_CAP)
 
+    def _points(self, ranges, bearings, max_range: float, velocity) -> np.ndarray:
+        """What an arc must keep clear of (robot frame): every other laser hit."""
+        return scan_points(ranges[::2], bearings[::2], max_range)
+
+    def _least(self, pts, velocity) -> float:
+        """The least clearance an arc must keep to count as safe."""
+        return self.margin
+
     def action(
         self,
         ranges: np.ndarray,
@@ -74,12 +82,17 @@ class Oracle:
     ) -> np.ndarray:
         """The command (v, omega) for this scan, heading (robot frame, radians) and current
         velocity (v, omega)."""
-        pts = scan_points(ranges[::2], bearings[::2], max_range)
+        pts = self._points(ranges, bearings, max_range, velocity)
+        return self._choose(pts, ranges, bearings, heading, velocity)
+
+    def _choose(self, pts, ranges, bearings, heading: float, velocity) -> np.ndarray:
+        """:meth:`action` among the points ``pts`` to keep clear of."""
         free, clear = self._clearance(pts, self._v, self._w, velocity)
         room = clutter_speed(ranges, self.robot, self.slow_clearance, 0.25)
         # A careful driver also slows down to turn towards a heading far off its nose.
         turning = self.v_max * float(np.clip(1.0 - abs(heading) / (math.pi / 2), 0.2, 1.0))
-        forward = (free >= self.horizon) & (clear >= self.margin) & (self._v > 0)
+        least = self._least(pts, velocity)
+        forward = (free >= self.horizon) & (clear >= least) & (self._v > 0)
         forward &= self._v <= room + 1e-9
         moving = forward & (self._v <= turning + 1e-9)
         if not moving.any():
@@ -115,13 +128,12 @@ class Oracle:
         velocity=(0.0, 0.0),
     ) -> np.ndarray | None:
         """The action to impose, or None when the robot's own action is good enough."""
-        mine = self.action(ranges, bearings, max_range, heading, velocity)
+        pts = self._points(ranges, bearings, max_range, velocity)
+        mine = self._choose(pts, ranges, bearings, heading, velocity)
         if robot_action is None:
             return mine
         v, w = float(robot_action[0]), float(robot_action[1])
-        free, clear = self._clearance(
-            scan_points(ranges[::2], bearings[::2], max_range), v, w, velocity
-        )
-        unsafe = float(free[0]) < self.horizon or float(clear[0]) < self.margin
+        free, clear = self._clearance(pts, v, w, velocity)
+        unsafe = float(free[0]) < self.horizon or float(clear[0]) < self._least(pts, velocity)
         far = abs(v - mine[0]) > self.tolerance_v or abs(w - mine[1]) > self.tolerance_omega
         return mine if (unsafe or far) else None

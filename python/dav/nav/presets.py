@@ -11,6 +11,7 @@ from dav.nav.context import Context
 from dav.nav.navigator import Brain, navigator_tree
 from dav.nav.oracle import Oracle
 from dav.nav.planner import CostWeights, GridPlanner
+from dav.nav.yielding import YieldingTeacher
 from dav.world.grid import rasterise
 from dav.world.model import World
 from dav.world.robot import RobotSpec
@@ -62,6 +63,16 @@ def goal_teacher(robot: RobotSpec | None = None) -> Oracle:
     """The teacher of goal-directed driving: it keeps the oracle's 0.2 m, because goals lie
     near obstacles (Fig. 5.11) and a brain taught to keep 0.5 m stalls short of them."""
     return Oracle(robot or RobotSpec.dav(), tolerance_v=0.15, tolerance_omega=0.2)
+
+
+def crowd_teacher(robot: RobotSpec | None = None) -> YieldingTeacher:
+    """The teacher among walking people (a fresh one per run: it tracks them from scan to
+    scan). It keeps 0.1 m, because between the crowd's two lanes Dav has 0.2 m a side, and
+    yields to a person it sees walking into the next second of its arc (settings and ablations:
+    ``bench/crowd_settings.py``, on the crowd's tuning corridor)."""
+    return YieldingTeacher(
+        robot or RobotSpec.dav(), margin=0.1, tolerance_v=0.15, tolerance_omega=0.2, predict=1.0
+    )
 
 
 def planner(

@@ -1,0 +1,101 @@
+"""How BARN's drivers were set: their choices on 25 training worlds outside the test subset.
+
+The tuning split of the BARN experiment (issue 13): the learned navigator is taught, as
+``dav experiment barn`` teaches it, on the 225 training worlds that are not tuning worlds, and
+driven on the 25 tuning worlds (1, 13, ..., 289), 2 runs each; the dynamic window's speed rule
+is chosen on the same 25. Neither sees a world of the test subset (0, 6, ..., 294), which the
+experiment reports. Rows: the learned navigator with each choice undone (one pass over the
+worlds, or three; the brain's attention threshold and reach at 3 m instead of T = 2 m), and
+the dynamic window under six speed rules (``slow_clearance``, ``slowest``; none: its top speed
+everywhere). Reports success, collision and the 2 OT score. About 20 minutes on two cores.
+
+    python bench/barn_tuning.py
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_var] = "1"
+
+import tempfile  # noqa: E402
+from dataclasses import replace  # noqa: E402
+from multiprocessing import Pool  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+from _report import report  # noqa: E402
+
+from dav.experiments import barn  # noqa: E402
+from dav.nav import presets  # noqa: E402
+
+TEACH = [w for w in barn.TRAINING_WORLDS if w not in barn.TUNING_WORLDS]
+RUNS = 2
+SEED = 100  # the teaching seed; the experiment teaches with seeds 0, 1, ...
+BRAINS = {  # name: (attention threshold = reach, passes)
+    "as the experiment teaches (T 2 m, 2 passes)": (presets.THRESHOLD, barn.TEACHING_PASSES),
+    "one pass": (presets.THRESHOLD, 1),
+    "three passes": (presets.THRESHOLD, 3),
+    "T and reach 3 m": (3.0, barn.TEACHING_PASSES),
+}
+WINDOWS = {  # name: (slow_clearance, slowest)
+    "window at its top speed everywhere": (None, 1.0),
+    "window slow within 2 m, 5 %": (2.0, 0.05),
+    "window slow within 3 m, 5 % (the experiment's)": (3.0, 0.05),
+    "window slow within 4 m, 5 %": (4.0, 0.05),
+    "window slow within 3 m, 10 %": (3.0, 0.1),
+    "window slow within 3 m, 2.5 %": (3.0, 0.025),
+}
+
+
+def drive_tuning(driver: str, brain_path: str | None) -> dict:
+    """Success, collision and score over the tuning worlds, RUNS runs each."""
+    jobs = [
+        (w, k, driver, brain_path, SEED * 100_000 + w * 10 + k, None)
+        for w in barn.TUNING_WORLDS
+        for k in range(RUNS)
+    ]
+    runs = [barn.one_run(job) for job in jobs]
+    return {k: float(np.mean([r[k] for r in runs])) for k in ("success", "collision", "score")}
+
+
+def learned(name: str) -> dict:
+    threshold, passes = BRAINS[name]
+    brain = presets.new_brain(threshold, reach=threshold)
+    barn.teach_on_worlds(brain, TEACH, passes=passes, seed=SEED)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = str(Path(tmp) / "brain.dav")
+        brain.save(path)
+        return drive_tuning("learned", path)
+
+
+def window(name: str) -> dict:
+    slow_clearance, slowest = WINDOWS[name]
+    # this process's BARN window, which barn.one_run drives
+    barn.BARN_DWA = replace(barn.BARN_DWA, slow_clearance=slow_clearance, slowest=slowest)
+    return drive_tuning("dwa", None)
+
+
+def job(args) -> dict:
+    kind, name = args
+    return learned(name) if kind == "brain" else window(name)
+
+
+def main() -> None:
+    jobs = [("brain", n) for n in BRAINS] + [("window", n) for n in WINDOWS]
+    rows = {}
+    with Pool(2) as pool:
+        for (_, name), r in zip(jobs, pool.imap(job, jobs), strict=True):
+            rows[name] = (
+                f"success {r['success']:.2f}, collision {r['collision']:.2f}, "
+                f"score {r['score']:.3f}"
+            )
+            print(name, rows[name], flush=True)
+    worlds = len(barn.TUNING_WORLDS)
+    title = f"BARN's tuning split: {worlds} worlds x {RUNS} runs, taught on {len(TEACH)}"
+    report(rows, title, Path("results/bench/barn_tuning.json"))
+
+
+if __name__ == "__main__":
+    main()

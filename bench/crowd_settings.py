@@ -1,0 +1,135 @@
+"""How the crowd experiment's teacher and brain were chosen: an ablation on its tuning split.
+
+The tuning split of the crowd experiment (issue 13): a brain is taught in ``tuning-crowd`` as
+``dav experiment crowd`` teaches it (4,655 corrections, teaching seeds 100-102), then drives
+10 simulated minutes in the same corridor from halfway along it, facing back (simulator seeds
+200-202), a start no teaching visit had at that moment of the walkers' rounds; the experiment
+reports the 30 m ``crowd`` corridor, which no choice has seen. Each row undoes one choice:
+
+* the brain is told the corridor's heading (undone: Example 2 read literally, no heading);
+* the teacher keeps 0.1 m (0.15 m instead);
+* the teacher yields to where a walker will be in the next second (undone: it looks at the
+  scan alone, as the oracle does, but keeps the rule that an arc bringing it no nearer is safe);
+* the teacher is the yielding one (undone: the plain oracle, neither rule).
+
+For the teachers the rows also give their own runs (driving, not teaching). Reports
+collisions, passes and the longest stop over the three seeds. About 12 minutes on two cores.
+
+    python bench/crowd_settings.py
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_var] = "1"
+
+import math  # noqa: E402
+from dataclasses import replace  # noqa: E402
+from multiprocessing import Pool  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from _report import report  # noqa: E402
+
+from dav.experiments.crowd import (  # noqa: E402
+    SAMPLES,
+    TEACHING_WORLD,
+    Watch,
+    corridor_route,
+    passes,
+    teach_in_crowd,
+)
+from dav.nav import presets  # noqa: E402
+from dav.nav.drive import drive  # noqa: E402
+from dav.nav.oracle import Oracle  # noqa: E402
+from dav.world import load_world  # noqa: E402
+from dav.world.sim import Simulator  # noqa: E402
+
+SEEDS = range(100, 103)  # teaching seeds; the drives use seed + 100; the experiment: 0-4
+MINUTES = 10.0
+
+
+def chosen():
+    return presets.crowd_teacher()
+
+
+def wide():
+    return replace(presets.crowd_teacher(), margin=0.15)
+
+
+def scan_only():
+    return replace(presets.crowd_teacher(), predict=0.0)
+
+
+def plain():
+    return Oracle(margin=0.1, tolerance_v=0.15, tolerance_omega=0.2)
+
+
+VARIANTS = {  # name: (teacher, brain told the heading)
+    "as the experiment teaches": (chosen, True),
+    "brain not told the heading": (chosen, False),
+    "teacher keeps 0.15 m": (wide, True),
+    "teacher looks at the scan only": (scan_only, True),
+    "plain oracle teaches": (plain, True),
+}
+
+
+def tuning_drive(brain, controller, seed: int, give_heading: bool = True) -> tuple:
+    """(collisions, passes, longest stop) of 10 minutes in the tuning corridor."""
+    world = load_world(TEACHING_WORLD)
+    start = (world.size[0] / 2, world.size[1] / 2, math.pi)
+    sim = Simulator(world, seed=seed, start=start)
+    watch = Watch(sim)
+    r = drive(
+        sim,
+        brain,
+        controller=controller,
+        route=corridor_route(world),
+        heading_in_context=give_heading,
+        seconds=MINUTES * 60,
+        stop_on_collision=False,
+        on_cycle=watch,
+    )
+    return r.collisions, passes(r.trajectory[:, 0], world.size[0]), watch.longest
+
+
+def job(args) -> dict:
+    name, seed = args
+    teacher, give_heading = VARIANTS[name]
+    brain = teach_in_crowd(
+        presets.new_brain(presets.THRESHOLD),
+        SAMPLES,
+        seed,
+        teacher=teacher,
+        give_heading=give_heading,
+    )
+    learned = tuning_drive(brain, None, seed + 100, give_heading)
+    alone = tuning_drive(None, teacher(), seed + 100)
+    return {"learned": learned, "teacher": alone}
+
+
+def summary(runs: list[tuple]) -> str:
+    collisions, n_passes, stops = zip(*runs, strict=True)
+    return (
+        f"{sum(collisions)} collisions, passes {min(n_passes)}-{max(n_passes)}, "
+        f"longest stop {max(stops):.1f} s"
+    )
+
+
+def main() -> None:
+    rows = {}
+    jobs = [(name, seed) for name in VARIANTS for seed in SEEDS]
+    with Pool(2) as pool:
+        results = pool.map(job, jobs)
+    for name in VARIANTS:
+        mine = [r for (n, _), r in zip(jobs, results, strict=True) if n == name]
+        rows[f"{name}: learned"] = summary([r["learned"] for r in mine])
+        rows[f"{name}: its teacher alone"] = summary([r["teacher"] for r in mine])
+        print(name, rows[f"{name}: learned"], "|", rows[f"{name}: its teacher alone"], flush=True)
+    title = f"crowd's tuning split: {TEACHING_WORLD}, seeds 100-102, {MINUTES:.0f} minutes"
+    report(rows, title, Path("results/bench/crowd_settings.json"))
+
+
+if __name__ == "__main__":
+    main()
