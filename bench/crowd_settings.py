@@ -8,9 +8,10 @@ reports the 30 m ``crowd`` corridor, which no choice has seen. Each row undoes o
 
 * the brain is told the corridor's heading (undone: Example 2 read literally, no heading);
 * the teacher keeps 0.1 m (0.15 m instead);
-* the teacher yields to where a walker will be in the next second (undone: it looks at the
-  scan alone, as the oracle does, but keeps the rule that an arc bringing it no nearer is safe);
-* the teacher is the yielding one (undone: the plain oracle, neither rule).
+* the teacher looks at the scan alone (instead: it also yields to where a walker it tracks will
+  be in the next second, ``predict=1.0``);
+* an arc that brings the teacher no nearer to anything is safe inside its margin (undone: the
+  plain oracle, which neither tracks nor has that rule).
 
 For the teachers the rows also give their own runs (driving, not teaching). Reports
 collisions, passes and the longest stop over the three seeds. About 12 minutes on two cores.
@@ -58,8 +59,8 @@ def wide():
     return replace(presets.crowd_teacher(), margin=0.15)
 
 
-def scan_only():
-    return replace(presets.crowd_teacher(), predict=0.0)
+def tracking():
+    return presets.crowd_teacher(predict=1.0)
 
 
 def plain():
@@ -70,7 +71,7 @@ VARIANTS = {  # name: (teacher, brain told the heading)
     "as the experiment teaches": (chosen, True),
     "brain not told the heading": (chosen, False),
     "teacher keeps 0.15 m": (wide, True),
-    "teacher looks at the scan only": (scan_only, True),
+    "teacher yields to tracked walkers (1 s)": (tracking, True),
     "plain oracle teaches": (plain, True),
 }
 

@@ -5,13 +5,15 @@ autonomous" (5.5.2). The global guidance here is the corridor's direction of tra
 heading along its centreline that turns back at each end (:func:`corridor_route`), told to the
 teacher and, in its context, to the brain. The brain (attention at T, nearest-prototype leaves,
 :func:`~dav.nav.presets.new_brain`) is taught by the teacher of walking people
-(:func:`~dav.nav.presets.crowd_teacher`: it tracks them from scan to scan, yields to those
-walking into its way and leaves one who stopped beside it) in the crowd's own teaching and
-tuning corridor, ``tuning-crowd`` (24 m, six other walkers), until it has 4,655 corrections,
-as many as the thesis's Dav (2,000 with ``--quick``). "The testing scenarios were not the same
-as the training scenarios": it then wanders ``crowd`` (30 m, eight walkers both ways in two
-lanes, who wait when the robot is in their way) for 30 simulated minutes (3 with ``--quick``),
-as do the teacher itself and the dynamic window baseline on the same heading.
+(:func:`~dav.nav.presets.crowd_teacher`, which leaves a person who stopped beside it; its
+tracking of walkers, to yield to them, is off for teaching, as the tuning split chose) in the
+crowd's own teaching and tuning corridor, ``tuning-crowd`` (24 m, six other walkers), until it
+has 4,655 corrections, as many as the thesis's Dav (2,000 with ``--quick``). "The testing
+scenarios were not the same as the training scenarios": it then wanders ``crowd`` (30 m, eight
+walkers both ways in two lanes, who wait when the robot is in their way) for 30 simulated
+minutes (3 with ``--quick``),
+as do the teacher itself, the teacher with its tracking on (``tracking``) and the dynamic
+window baseline, on the same heading.
 
 Counted for each: collisions (those with a person behind the laser's scan line, whom no
 180-degree scan shows, also apart as ``blind``), passes from one end of the corridor to the
@@ -42,6 +44,8 @@ END = 2.0  # m: a pass ends within this distance of the corridor's far end
 SAMPLES = 4655  # corrections the thesis's Dav was taught for Example 2 (5.5.2)
 VISIT = 3000  # cycles of a teaching visit (5 minutes)
 TEACHING_WORLD = "tuning-crowd"
+TRACKING = 1.0  # s a walker's way is kept clear by the tracking teacher, driving alone
+NAMES = DRIVER_NAMES | {"tracking": "teacher yielding to tracked walkers"}
 
 
 def passes(x: np.ndarray, length: float) -> int:
@@ -139,6 +143,7 @@ def run(ctx: Context) -> Report:
             "learned": {"brain": brain},
             "dwa": {"brain": None, "controller": DynamicWindow()},
             "oracle": {"brain": None, "controller": presets.crowd_teacher()},
+            "tracking": {"brain": None, "controller": presets.crowd_teacher(predict=TRACKING)},
         }
         task = bar.add_task(
             f"{seconds / 60:.0f} simulated minutes in the crowd", total=len(controllers)
@@ -169,7 +174,7 @@ def run(ctx: Context) -> Report:
     draw_world(axes[0], world)
     for name in controllers:
         label = (
-            f"{DRIVER_NAMES[name]}: {metrics[f'{name}_collisions']:.0f} collisions, "
+            f"{NAMES[name]}: {metrics[f'{name}_collisions']:.0f} collisions, "
             f"{metrics[f'{name}_passes']:.0f} passes (last minute shown)"
         )
         draw_trajectory(axes[0], trails[name][-600:], lw=0.7, label=label, color=None)
