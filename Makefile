@@ -87,6 +87,8 @@ bench: $(DEV)
 	$(PY) bench/attention_levers.py
 	$(PY) bench/navigate_levers.py
 	$(PY) bench/wall_following_settings.py
+	$(PY) bench/crowd_settings.py
+	$(PY) bench/barn_tuning.py
 
 clean:
 	rm -rf $(VENV) target results
