@@ -69,6 +69,7 @@ def test_every_builtin_world_loads_and_its_start_is_free():
         "planner-30x25",
         "corner-37x24",
         "crowd",
+        "tuning-crowd",
     } <= set(names)
     for name in names:
         w = load_world(name)
@@ -89,6 +90,13 @@ def test_the_navigate_tuning_world_shares_nothing_with_the_reported_one():
     assert not set(tuning.goals.values()) & set(reported.goals.values())
     shapes = {tuple(map(tuple, ob.polygon)) for ob in reported.obstacles}
     assert not any(tuple(map(tuple, ob.polygon)) in shapes for ob in tuning.obstacles)
+
+
+def test_the_crowd_is_taught_among_other_walkers_than_it_is_tested_among():
+    tuning, reported = load_world("tuning-crowd"), load_world("crowd")
+    assert tuning.size[1] == reported.size[1] and tuning.size[0] != reported.size[0]
+    walker = lambda p: (tuple(map(tuple, p.path)), p.speed)  # noqa: E731
+    assert not {walker(p) for p in tuning.people} & {walker(p) for p in reported.people}
 
 
 def test_unknown_world_names_the_built_in_ones():

@@ -170,7 +170,7 @@ def run(ctx: Context) -> Report:
             bar.advance(task)
     metrics["minutes"] = seconds / 60
     metrics["taught_samples"] = float(brain.samples)
-    fig, axes = figure(ncols=1, width=9.0, height=2.2)
+    fig, axes = figure(ncols=1, width=9.0, height=3.0)
     draw_world(axes[0], world)
     for name in controllers:
         label = (
@@ -178,7 +178,7 @@ def run(ctx: Context) -> Report:
             f"{metrics[f'{name}_passes']:.0f} passes (last minute shown)"
         )
         draw_trajectory(axes[0], trails[name][-600:], lw=0.7, label=label, color=None)
-    axes[0].legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    axes[0].legend(fontsize=6, ncols=2, loc="upper center", bbox_to_anchor=(0.5, -0.3))
     axes[0].set_title(
         f"crowd, {seconds / 60:.0f} min (thesis: the learned navigator, no collision)", fontsize=8
     )
