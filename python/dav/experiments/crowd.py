@@ -178,7 +178,7 @@ def run(ctx: Context) -> Report:
             f"{metrics[f'{name}_passes']:.0f} passes (last minute shown)"
         )
         draw_trajectory(axes[0], trails[name][-600:], lw=0.7, label=label, color=None)
-    axes[0].legend(fontsize=6, ncols=2, loc="upper center", bbox_to_anchor=(0.5, -0.3))
+    axes[0].legend(fontsize=6, ncols=2, loc="upper center", bbox_to_anchor=(0.5, -0.45))
     axes[0].set_title(
         f"crowd, {seconds / 60:.0f} min (thesis: the learned navigator, no collision)", fontsize=8
     )
