@@ -33,19 +33,18 @@ def teach(
     samples: int,
     *,
     give_heading: bool = False,
-    robot: RobotSpec | None = None,
     teacher: Oracle | None = None,
 ) -> dict[str, np.ndarray]:
     """Teaches on every scene in turn until ``samples`` actions have been imposed.
 
     The brains are told the planner's heading only with ``give_heading`` (Example 1 learns
-    obstacle avoidance alone: Example 3 adds headings). ``robot`` is the body simulated (with a
-    matching ``teacher``; default the avoidance teacher). Returns the labelled samples (raw
+    obstacle avoidance alone: Example 3 adds headings); ``teacher`` defaults to the avoidance
+    teacher. Returns the labelled samples (raw
     scans, velocities, headings as the brains saw them, actions), for cross-validation.
     """
     world = load_world("scenarios-16")
     planner = presets.planner(world)
-    teacher = teacher if teacher is not None else presets.avoidance_teacher(robot)
+    teacher = teacher if teacher is not None else presets.avoidance_teacher()
     log: dict[str, list] = {"scan": [], "velocity": [], "heading": [], "action": []}
 
     def lesson(scan, velocity, heading, action) -> None:
@@ -58,7 +57,7 @@ def teach(
     visit = 0
     while len(log["action"]) < samples:
         scene = scenes[visit % len(scenes)]
-        sim = Simulator(world, robot=robot, seed=ctx.seed * 1000 + visit)
+        sim = Simulator(world, seed=ctx.seed * 1000 + visit)
         sim.reset(scene["start"])
         run = Episode(
             sim,
@@ -85,16 +84,13 @@ def visit_scene(run: Episode, cycles: int, enough: Callable[[], bool] = lambda: 
             break
 
 
-def brain_with_headings(
-    ctx: Context, bar, *, robot: RobotSpec | None = None, teacher: Oracle | None = None
-) -> Brain:
+def brain_with_headings(ctx: Context, bar) -> Brain:
     """:func:`~dav.nav.presets.goal_brain` taught with goal headings (thesis Example 3), as the
     goal-directed experiments use it: 2,000 samples, 600 with ``--quick``."""
     task = bar.add_task("teaching a brain on scenarios-16 with goal headings", total=1)
     brain = presets.goal_brain()
     samples = 600 if ctx.quick else 2000
-    teacher = teacher if teacher is not None else presets.goal_teacher(robot)
-    teach([brain], ctx, samples, give_heading=True, robot=robot, teacher=teacher)
+    teach([brain], ctx, samples, give_heading=True, teacher=presets.goal_teacher())
     bar.advance(task)
     return brain
 

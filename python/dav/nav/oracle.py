@@ -83,15 +83,15 @@ class Oracle:
         """The command (v, omega) for this scan, heading (robot frame, radians) and current
         velocity (v, omega)."""
         pts = self._points(ranges, bearings, max_range, velocity)
-        return self._choose(pts, ranges, bearings, heading, velocity)
+        least = self._least(pts, velocity)
+        return self._choose(pts, least, ranges, bearings, heading, velocity)
 
-    def _choose(self, pts, ranges, bearings, heading: float, velocity) -> np.ndarray:
-        """:meth:`action` among the points ``pts`` to keep clear of."""
+    def _choose(self, pts, least: float, ranges, bearings, heading: float, velocity):
+        """:meth:`action` among the points ``pts`` to keep ``least`` clear of."""
         free, clear = self._clearance(pts, self._v, self._w, velocity)
         room = clutter_speed(ranges, self.robot, self.slow_clearance, 0.25)
         # A careful driver also slows down to turn towards a heading far off its nose.
         turning = self.v_max * float(np.clip(1.0 - abs(heading) / (math.pi / 2), 0.2, 1.0))
-        least = self._least(pts, velocity)
         forward = (free >= self.horizon) & (clear >= least) & (self._v > 0)
         forward &= self._v <= room + 1e-9
         moving = forward & (self._v <= turning + 1e-9)
@@ -129,11 +129,12 @@ class Oracle:
     ) -> np.ndarray | None:
         """The action to impose, or None when the robot's own action is good enough."""
         pts = self._points(ranges, bearings, max_range, velocity)
-        mine = self._choose(pts, ranges, bearings, heading, velocity)
+        least = self._least(pts, velocity)
+        mine = self._choose(pts, least, ranges, bearings, heading, velocity)
         if robot_action is None:
             return mine
         v, w = float(robot_action[0]), float(robot_action[1])
         free, clear = self._clearance(pts, v, w, velocity)
-        unsafe = float(free[0]) < self.horizon or float(clear[0]) < self._least(pts, velocity)
+        unsafe = float(free[0]) < self.horizon or float(clear[0]) < least
         far = abs(v - mine[0]) > self.tolerance_v or abs(w - mine[1]) > self.tolerance_omega
         return mine if (unsafe or far) else None
