@@ -4,7 +4,9 @@ the teacher's cycle <= 0.3 ms, its arc check in the Rust core).
 The teacher drives ``unknown-obstacles`` to G1 for 60 s; every cycle's scan, heading and
 velocity are kept. Then each kept cycle is timed: the teacher's intervention on a robot
 action (its own choice among 65 arcs, then the check of the robot's arc) and the dynamic
-window's choice. Median and 99th percentile over the cycles, one core.
+window's choice, each ``REPEATS`` times. Median and 99th percentile over all the timings, one
+core, and the 99th percentile of each cycle's fastest timing: the cost of the hardest scenes
+without the machine's jitter (another process, an interrupt), which the plain p99 includes.
 
     python bench/teacher.py
 """
@@ -28,6 +30,8 @@ from dav.nav.dwa import DynamicWindow  # noqa: E402
 from dav.world import load_world  # noqa: E402
 from dav.world.sim import Simulator  # noqa: E402
 
+REPEATS = 5
+
 
 def main() -> None:
     world = load_world("unknown-obstacles")
@@ -38,22 +42,25 @@ def main() -> None:
           planner=presets.planner(world),
           on_cycle=lambda c: seen.append((c.scan, c.heading, c.velocity)))  # fmt: skip
     laser = sim.laser
-    teach_ms, dwa_ms = [], []
+    timed = {"teacher": [], "window": []}
     for scan, heading, velocity in seen:
         mine = (max(0.0, velocity[0] - 0.1), velocity[1])
-        t = time.perf_counter()
-        teacher.intervene(mine, scan, laser.bearings, laser.max_range, heading, velocity)
-        teach_ms.append(1e3 * (time.perf_counter() - t))
-        t = time.perf_counter()
-        dwa.action(scan, laser.bearings, laser.max_range, heading, velocity)
-        dwa_ms.append(1e3 * (time.perf_counter() - t))
-    rows = {
-        "cycles timed": len(seen),
-        "teacher's cycle, median (ms)": float(np.median(teach_ms)),
-        "teacher's cycle, p99 (ms)": float(np.percentile(teach_ms, 99)),
-        "dynamic window's cycle, median (ms)": float(np.median(dwa_ms)),
-        "dynamic window's cycle, p99 (ms)": float(np.percentile(dwa_ms, 99)),
-    }
+        runs = {"teacher": [], "window": []}
+        for _ in range(REPEATS):
+            t = time.perf_counter()
+            teacher.intervene(mine, scan, laser.bearings, laser.max_range, heading, velocity)
+            runs["teacher"].append(1e3 * (time.perf_counter() - t))
+            t = time.perf_counter()
+            dwa.action(scan, laser.bearings, laser.max_range, heading, velocity)
+            runs["window"].append(1e3 * (time.perf_counter() - t))
+        for name, ms in runs.items():
+            timed[name].append(ms)
+    rows = {"cycles timed": len(seen), "times each": REPEATS}
+    for name, label in (("teacher", "teacher's cycle"), ("window", "dynamic window's cycle")):
+        ms = np.array(timed[name])
+        rows[f"{label}, median (ms)"] = float(np.median(ms))
+        rows[f"{label}, p99 (ms)"] = float(np.percentile(ms, 99))
+        rows[f"{label}, p99 of each cycle's fastest (ms)"] = float(np.percentile(ms.min(1), 99))
     report(rows, "the teacher's and the dynamic window's cycle", Path("results/bench/teacher.json"))
 
 

@@ -79,6 +79,26 @@ class SegmentIndexCore:
     @property
     def n_segments(self) -> int: ...
 
+class CrowdCore:
+    def __init__(
+        self,
+        points: F64,
+        cum: F64,
+        total: F64,
+        looped: list[bool],
+        speed: F64,
+        radius: F64,
+        sidestep: F64,
+    ) -> None: ...
+    def step(
+        self,
+        dt: float,
+        pose: tuple[float, float, float],
+        half: tuple[float, float],
+        walls: SegmentIndexCore,
+    ) -> None: ...
+    def circles(self) -> F64: ...
+
 class GridPlannerCore:
     def __init__(
         self, cell_cost: F64, blocked: NDArray[np.bool_], beta: float, gamma: float

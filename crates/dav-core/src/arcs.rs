@@ -56,56 +56,96 @@ impl ArcCheck {
         Ok(())
     }
 
-    /// The least gap (at most `cap`) from the footprint at (x, y, yaw) to the points;
-    /// 0 when one is inside it.
-    fn gap(&self, points: &[[f64; 2]], x: f64, y: f64, yaw: f64) -> f64 {
-        let (s, c) = yaw.sin_cos();
-        let reach = self.half_length.hypot(self.half_width) + self.cap;
-        let reach2 = reach * reach;
-        let mut least = self.cap;
-        for p in points {
-            let (dx, dy) = (p[0] - x, p[1] - y);
-            if dx * dx + dy * dy > reach2 {
-                continue;
-            }
-            let lx = (c * dx + s * dy).abs() - self.half_length;
-            let ly = (-s * dx + c * dy).abs() - self.half_width;
-            let g = lx.max(0.0).hypot(ly.max(0.0));
-            if g < least {
-                least = g;
-                if g <= 0.0 {
-                    return 0.0;
-                }
-            }
-        }
-        least
+    /// The gap from the footprint at (x, y) with heading (sin, cos) = (s, c) to a point;
+    /// 0 when it is inside.
+    fn point_gap(&self, p: &[f64; 2], x: f64, y: f64, s: f64, c: f64) -> f64 {
+        let (dx, dy) = (p[0] - x, p[1] - y);
+        let lx = ((c * dx + s * dy).abs() - self.half_length).max(0.0);
+        let ly = ((-s * dx + c * dy).abs() - self.half_width).max(0.0);
+        (lx * lx + ly * ly).sqrt()
     }
 
     /// (free time, least gap) of driving `command` = (v, omega) among `points`.
     pub fn clearance(&self, points: &[[f64; 2]], command: [f64; 2]) -> (f64, f64) {
+        self.clearances(points, &[command])[0]
+    }
+
+    /// [`ArcCheck::clearance`] of each command. The gaps at the start pose, shared by every
+    /// command, are computed once. Along an arc a point is looked at again only when it could
+    /// have come nearer than the least gap so far: a gap changes between two poses by at most
+    /// the distance driven plus the turn times the footprint's circumradius, so each point's
+    /// last gap less the motion since is a lower bound on its gap now.
+    pub fn clearances(&self, points: &[[f64; 2]], commands: &[[f64; 2]]) -> Vec<(f64, f64)> {
         if points.is_empty() {
-            return (self.horizon, f64::INFINITY);
+            return vec![(self.horizon, f64::INFINITY); commands.len()];
         }
+        let first: Vec<f64> = points
+            .iter()
+            .map(|p| self.point_gap(p, 0.0, 0.0, 0.0, 1.0))
+            .collect();
+        let start_gap = first.iter().fold(self.cap, |a, &g| a.min(g));
+        let mut bound = Vec::with_capacity(points.len());
+        commands
+            .iter()
+            .map(|&command| {
+                if start_gap <= 0.0 {
+                    return (0.0, f64::INFINITY);
+                }
+                bound.clear();
+                bound.extend_from_slice(&first);
+                self.along(points, &mut bound, start_gap, command)
+            })
+            .collect()
+    }
+
+    /// The poses after the start of one command, `bound` holding each point's gap at the
+    /// pose it was last looked at plus the motion up to that pose.
+    fn along(
+        &self,
+        points: &[[f64; 2]],
+        bound: &mut [f64],
+        start_gap: f64,
+        command: [f64; 2],
+    ) -> (f64, f64) {
+        let radius = self.half_length.hypot(self.half_width);
         let n = (self.horizon / self.dt).round() as usize;
         let [v0, w0] = self.start;
-        let (mut x, mut y, mut yaw) = (0.0, 0.0, 0.0);
-        let mut least = f64::INFINITY;
-        for k in 0..=n {
+        let (mut x, mut y, mut yaw, mut moved) = (0.0, 0.0, 0.0, 0.0);
+        let mut least = start_gap;
+        for k in 1..=n {
             let t = k as f64 * self.dt;
-            if k > 0 {
-                let (a, alpha) = (self.limits[0] * t, self.limits[1] * t);
-                let vt = v0 + (command[0] - v0).clamp(-a, a);
-                let wt = w0 + (command[1] - w0).clamp(-alpha, alpha);
-                yaw += wt * self.dt;
-                let heading = yaw - 0.5 * wt * self.dt;
-                x += vt * heading.cos() * self.dt;
-                y += vt * heading.sin() * self.dt;
+            let (a, alpha) = (self.limits[0] * t, self.limits[1] * t);
+            let vt = v0 + (command[0] - v0).clamp(-a, a);
+            let wt = w0 + (command[1] - w0).clamp(-alpha, alpha);
+            yaw += wt * self.dt;
+            let heading = yaw - 0.5 * wt * self.dt;
+            x += vt * heading.cos() * self.dt;
+            y += vt * heading.sin() * self.dt;
+            moved += (vt.abs() + wt.abs() * radius) * self.dt;
+            let (s, c) = yaw.sin_cos();
+            let mut pose_gap = f64::INFINITY;
+            // A margin of 1e-9 m keeps rounding in `moved` from skipping a point it should not.
+            let skip = least + moved + 1e-9;
+            // A point farther from the centre than the circumradius plus the least gap so far
+            // is no nearer to the footprint than that (its bound is left as it was).
+            let reach = radius + least + 1e-9;
+            let reach2 = reach * reach;
+            for (p, b) in points.iter().zip(bound.iter_mut()) {
+                if *b >= skip {
+                    continue;
+                }
+                let (dx, dy) = (p[0] - x, p[1] - y);
+                if dx * dx + dy * dy > reach2 {
+                    continue;
+                }
+                let g = self.point_gap(p, x, y, s, c);
+                *b = g + moved;
+                pose_gap = pose_gap.min(g);
             }
-            let g = self.gap(points, x, y, yaw);
-            if g <= 0.0 {
+            if pose_gap <= 0.0 {
                 return (t, least);
             }
-            least = least.min(g);
+            least = least.min(pose_gap);
         }
         (self.horizon, least)
     }
@@ -158,6 +198,65 @@ mod tests {
             assert_eq!(f_all, f_cap);
             assert!((l_all.min(0.5) - l_cap).abs() < 1e-12, "{l_all} {l_cap}");
         }
+    }
+
+    /// The check without pruning: every point at every pose.
+    fn brute(c: &ArcCheck, points: &[[f64; 2]], command: [f64; 2]) -> (f64, f64) {
+        let n = (c.horizon / c.dt).round() as usize;
+        let (mut x, mut y, mut yaw) = (0.0, 0.0, 0.0);
+        let mut least = f64::INFINITY;
+        for k in 0..=n {
+            let t = k as f64 * c.dt;
+            if k > 0 {
+                let (a, alpha) = (c.limits[0] * t, c.limits[1] * t);
+                let vt = c.start[0] + (command[0] - c.start[0]).clamp(-a, a);
+                let wt = c.start[1] + (command[1] - c.start[1]).clamp(-alpha, alpha);
+                yaw += wt * c.dt;
+                let heading = yaw - 0.5 * wt * c.dt;
+                x += vt * heading.cos() * c.dt;
+                y += vt * heading.sin() * c.dt;
+            }
+            let (s, co) = f64::sin_cos(yaw);
+            let g = points
+                .iter()
+                .map(|p| c.point_gap(p, x, y, s, co))
+                .fold(c.cap, f64::min);
+            if g <= 0.0 {
+                return (t, least);
+            }
+            least = least.min(g);
+        }
+        (c.horizon, least)
+    }
+
+    #[test]
+    fn pruning_gives_what_looking_at_every_point_gives() {
+        // Points of a cluttered scan (a pseudo-random walk of ranges), many commands, slow
+        // accelerations and a start velocity: the pruned check is the brute-force one.
+        let mut r = 1.3_f64;
+        let points: Vec<[f64; 2]> = (0..181)
+            .map(|k| {
+                r = (r + 0.37 * ((k * 7919) % 13) as f64 / 13.0 - 0.17).clamp(0.45, 4.0);
+                let b = -1.5 + 3.0 * k as f64 / 180.0;
+                [r * b.cos(), r * b.sin()]
+            })
+            .collect();
+        let mut c = check(1.0);
+        c.dt = 0.2;
+        c.horizon = 2.0;
+        c.start = [0.4, -0.3];
+        c.limits = [1.0, 6.0];
+        let commands: Vec<[f64; 2]> = (0..5)
+            .flat_map(|i| (0..13).map(move |j| [0.25 * i as f64, -1.57 + 0.2617 * j as f64]))
+            .collect();
+        let mut collided = 0;
+        for (&command, &(free, least)) in commands.iter().zip(&c.clearances(&points, &commands)) {
+            let (f, l) = brute(&c, &points, command);
+            assert_eq!(free, f, "{command:?}");
+            assert!((least - l).abs() < 1e-12, "{command:?}: {least} vs {l}");
+            collided += usize::from(f < c.horizon);
+        }
+        assert!(collided > 5 && collided < commands.len(), "{collided}");
     }
 
     #[test]

@@ -4,6 +4,7 @@
 //! * [`arcs`]: the clearance of driving arcs among laser points (the teacher's check).
 //! * [`body`]: kinematics and dynamics of the body and the base (thesis chapter 2).
 //! * [`ccipca`]: candid covariance-free incremental PCA (thesis 3.5.2).
+//! * [`crowd`]: people walking their paths, yielding to the robot (the simulator's crowd).
 //! * [`geometry`]: segment index, laser ray casting, footprint collision (the world).
 //! * [`planner`]: grid planning with local re-planning (thesis 5.3.3-5.3.4).
 //! * [`ihdr`]: incremental hierarchical discriminant regression (thesis 3.5.3, appendix A).
@@ -12,6 +13,7 @@ pub mod amnesic;
 pub mod arcs;
 pub mod body;
 pub mod ccipca;
+pub mod crowd;
 pub mod geometry;
 pub mod ihdr;
 pub mod linalg;

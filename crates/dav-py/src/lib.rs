@@ -8,6 +8,7 @@ mod body;
 use dav_core::amnesic::{Amnesic, AmnesicScatter};
 use dav_core::arcs::ArcCheck;
 use dav_core::ccipca::Ccipca;
+use dav_core::crowd::{Crowd, Walker};
 use dav_core::geometry::SegmentIndex;
 use dav_core::ihdr::{IhdrParams, LeafModel, Tree};
 use dav_core::planner::{CostToGo, Grid};
@@ -472,11 +473,9 @@ fn arc_clearance<'py>(
             omega.len()
         )));
     }
-    let (free, least): (Vec<f64>, Vec<f64>) = v
-        .iter()
-        .zip(omega)
-        .map(|(&a, &b)| check.clearance(&points, [a, b]))
-        .unzip();
+    let commands: Vec<[f64; 2]> = v.iter().zip(omega).map(|(&a, &b)| [a, b]).collect();
+    let (free, least): (Vec<f64>, Vec<f64>) =
+        check.clearances(&points, &commands).into_iter().unzip();
     Ok((free.to_pyarray(py), least.to_pyarray(py)))
 }
 
@@ -540,6 +539,88 @@ impl SegmentIndexCore {
     #[getter]
     fn n_segments(&self) -> usize {
         self.index.segments().len()
+    }
+}
+
+/// The simulator's people (`dav_core::crowd`), stepped all at once.
+#[pyclass(module = "dav._core")]
+struct CrowdCore {
+    crowd: Crowd,
+}
+
+#[pymethods]
+impl CrowdCore {
+    /// `points` (n, m, 2) and `cum` (n, m): the paths padded to m points; the rest one value
+    /// a person.
+    #[new]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        points: PyReadonlyArray2<'_, f64>,
+        cum: PyReadonlyArray2<'_, f64>,
+        total: PyReadonlyArray1<'_, f64>,
+        looped: Vec<bool>,
+        speed: PyReadonlyArray1<'_, f64>,
+        radius: PyReadonlyArray1<'_, f64>,
+        sidestep: PyReadonlyArray1<'_, f64>,
+    ) -> PyResult<Self> {
+        let (n, m) = (cum.shape()[0], cum.shape()[1]);
+        let points = rows::<2>(&points, "points")?;
+        let cum = slice2(&cum, "cum")?;
+        let columns = [
+            ("total", slice1(&total, "total")?),
+            ("speed", slice1(&speed, "speed")?),
+            ("radius", slice1(&radius, "radius")?),
+            ("sidestep", slice1(&sidestep, "sidestep")?),
+        ];
+        if points.len() != n * m {
+            return Err(PyValueError::new_err(format!(
+                "points: {} rows for {n} paths of {m} points",
+                points.len()
+            )));
+        }
+        let lengths = columns.iter().map(|(name, c)| (*name, c.len()));
+        if let Some((name, len)) = lengths.chain([("looped", looped.len())]).find(|c| c.1 != n) {
+            return Err(PyValueError::new_err(format!(
+                "{name}: {len} values for {n} people"
+            )));
+        }
+        let [total, speed, radius, sidestep] = columns.map(|c| c.1);
+        let walkers: Vec<Walker> = (0..n)
+            .map(|i| Walker {
+                points: &points[i * m..(i + 1) * m],
+                cum: &cum[i * m..(i + 1) * m],
+                total: total[i],
+                looped: looped[i],
+                speed: speed[i],
+                radius: radius[i],
+                sidestep: sidestep[i],
+            })
+            .collect();
+        Ok(CrowdCore {
+            crowd: Crowd::new(&walkers).map_err(err)?,
+        })
+    }
+
+    /// Everyone steps on for dt seconds, the robot's footprint of half sizes `half` at `pose`.
+    fn step(
+        &mut self,
+        dt: f64,
+        pose: [f64; 3],
+        half: [f64; 2],
+        walls: PyRef<'_, SegmentIndexCore>,
+    ) {
+        self.crowd.step(dt, pose, half, &walls.index);
+    }
+
+    /// The people as (cx, cy, r) rows.
+    fn circles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let c = &self.crowd;
+        let flat: Vec<f64> =
+            c.xy.iter()
+                .zip(c.radius())
+                .flat_map(|(p, &r)| [p[0], p[1], r])
+                .collect();
+        flat.to_pyarray(py).reshape([c.len(), 3])
     }
 }
 
@@ -696,6 +777,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<IhdrCore>()?;
     m.add("IHDR_FORMAT_VERSION", dav_core::ihdr::FORMAT_VERSION)?;
     m.add_class::<SegmentIndexCore>()?;
+    m.add_class::<CrowdCore>()?;
     m.add_class::<GridPlannerCore>()?;
     body::register(m)?;
     Ok(())

@@ -24,16 +24,14 @@ from dav.world.robot import RobotSpec
 
 class Crowd:
     """People walking polylines at constant speeds (a closed tour, or there and back for a
-    two-point path, when ``loop``; otherwise to the end and stop), all updated at once.
+    two-point path, when ``loop``; otherwise to the end and stop), all stepped at once in the
+    Rust core (``dav_core::crowd``).
 
-    ``shift`` is each person's offset to the right of their path: a person whose ``sidestep``
-    is positive steps aside (at ``LATERAL`` m/s, to the right by preference, up to
-    ``sidestep`` either way, never into a wall) when the robot is in the way within ``LOOK``
-    metres ahead, backs off along the path when pressed, and drifts back to the path at half
-    that speed once the way is clear."""
-
-    LATERAL = 1.0  # m/s
-    LOOK = 2.0  # m
+    People keep 5 cm from the robot's footprint. A person whose ``sidestep`` is positive
+    steps aside (at 1 m/s, to the right by preference, up to ``sidestep`` either way, never
+    into a wall) when the robot is in the way within 2 m ahead, backs off along the path when
+    pressed, and drifts back to the path at half that speed once the way is clear; a person
+    whose ``sidestep`` is 0 waits."""
 
     def __init__(self, people: tuple[Person, ...]):
         paths = []
@@ -44,44 +42,39 @@ class Crowd:
             paths.append(path)
         n = len(paths)
         m = max([len(p) for p in paths] + [2])
-        self.points = np.zeros((n, m, 2))
-        self.cum = np.full((n, m), np.inf)
+        points = np.zeros((n, m, 2))
+        cum = np.full((n, m), np.inf)
         for i, path in enumerate(paths):
-            self.points[i, : len(path)] = path
-            self.points[i, len(path) :] = path[-1]
-            self.cum[i, : len(path)] = np.concatenate(
+            points[i, : len(path)] = path
+            points[i, len(path) :] = path[-1]
+            cum[i, : len(path)] = np.concatenate(
                 [[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))]
             )
-        self.total = np.array([c[np.isfinite(c)][-1] for c in self.cum]) if n else np.zeros(0)
-        self.loop = np.array([p.loop for p in people], dtype=bool)
-        self.speed = np.array([p.speed for p in people])
-        self.radius = np.array([p.radius for p in people])
-        self.sidestep = np.array([p.sidestep for p in people])
-        self.s = np.zeros(n)
-        self.shift = np.zeros(n)
-        self.xy = self.locate()[0]
+        total = np.array([c[np.isfinite(c)][-1] for c in cum]) if n else np.zeros(0)
+        self.core = _core.CrowdCore(
+            points.reshape(-1, 2),
+            cum,
+            total,
+            [p.loop for p in people],
+            np.array([p.speed for p in people], dtype=np.float64),
+            np.array([p.radius for p in people], dtype=np.float64),
+            np.array([p.sidestep for p in people], dtype=np.float64),
+        )
+        self._circles = self.core.circles()
 
     def __len__(self) -> int:
-        return len(self.s)
+        return len(self._circles)
 
-    def locate(self, s: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """(points, unit right-hand normals) of the paths at arc lengths s."""
-        s = self.s if s is None else s
-        total = np.where(self.total > 0, self.total, 1.0)
-        s = np.where(self.loop, np.mod(s, total), np.minimum(s, self.total))
-        k = np.clip((self.cum <= s[:, None]).sum(axis=1) - 1, 0, self.cum.shape[1] - 2)
-        rows = np.arange(len(s))
-        c0, c1 = self.cum[rows, k], self.cum[rows, k + 1]
-        span = np.where(np.isfinite(c1) & (c1 > c0), c1 - c0, 1.0)
-        t = np.clip((s - c0) / span, 0.0, 1.0)[:, None]
-        a, b = self.points[rows, k], self.points[rows, k + 1]
-        d = b - a
-        norm = np.hypot(d[:, 0], d[:, 1])
-        right = np.column_stack([d[:, 1], -d[:, 0]]) / np.where(norm > 0, norm, 1.0)[:, None]
-        return a + t * d, right
+    def step(self, dt: float, pose, footprint, walls: _core.SegmentIndexCore) -> None:
+        """Everyone steps on for ``dt`` seconds, the robot's ``footprint`` at ``pose``."""
+        if len(self):
+            half = (footprint.length / 2, footprint.width / 2)
+            self.core.step(dt, tuple(pose), half, walls)
+            self._circles = self.core.circles()
 
     def circles(self) -> np.ndarray:
-        return np.column_stack([self.xy, self.radius])
+        """The people as (cx, cy, r) rows (a copy)."""
+        return self._circles.copy()
 
 
 @dataclass
@@ -201,49 +194,6 @@ class Simulator:
         step = np.array([lim.accel, lim.accel, lim.alpha]) * dt
         return self.velocity + np.clip(self._target(command) - self.velocity, -step, step)
 
-    def _move_people(self, dt: float) -> None:
-        """People step on, except where they would come within 5 cm of the robot: then they
-        step aside while walking, or stand and step aside, or wait (see :class:`Crowd`)."""
-        crowd = self.crowd
-        if not len(crowd):
-            return
-        ahead = crowd.s + crowd.speed * dt
-        if (crowd.sidestep > 0).any():
-            step = crowd.LATERAL * dt
-            right = np.minimum(crowd.shift + step, crowd.sidestep)
-            left = np.maximum(crowd.shift - step, -crowd.sidestep)
-            back = crowd.shift - np.sign(crowd.shift) * np.minimum(np.abs(crowd.shift), step / 2)
-            retreat = np.where(crowd.sidestep > 0, crowd.s - crowd.speed * dt, crowd.s)
-            # In order of preference: walk on (drifting back to the path), walk on stepping
-            # right, or left, stand stepping right, or left, back off along the path, wait.
-            s_cand = np.column_stack([ahead, ahead, ahead, crowd.s, crowd.s, retreat, crowd.s])
-            shift_cand = np.column_stack([back, right, left, right, left, crowd.shift, crowd.shift])
-        else:  # nobody sidesteps: walk on or wait
-            s_cand = np.column_stack([ahead, crowd.s])
-            shift_cand = np.column_stack([crowd.shift, crowd.shift])
-        rows = np.arange(len(crowd))
-        xy = np.empty(s_cand.shape + (2,))
-        for j in range(s_cand.shape[1]):
-            point, normal = crowd.locate(s_cand[:, j])
-            xy[:, j] = point + shift_cand[:, j, None] * normal
-        gap = self.footprint.distance_to(self.pose, xy[..., 0], xy[..., 1])
-        free = gap > crowd.radius[:, None] + 0.05
-        free[:, -1] = True  # waiting is always possible
-        sidesteppers = np.flatnonzero(crowd.sidestep > 0)
-        for i in sidesteppers:  # off their path, people avoid the walls
-            for j in range(s_cand.shape[1] - 1):
-                free[i, j] &= self.index.clearance(*xy[i, j], 1.0) > crowd.radius[i]
-        if len(sidesteppers):
-            way = np.full(len(crowd), np.inf)
-            for look in np.linspace(0.5, crowd.LOOK, 4):
-                point, normal = crowd.locate(crowd.s + look)
-                there = point + crowd.shift[:, None] * normal
-                way = np.minimum(way, self.footprint.distance_to(self.pose, *there.T))
-            free[:, 0] &= way > crowd.radius + 0.3  # robot in the way: no drifting back
-        pick = free.argmax(axis=1)
-        crowd.s, crowd.shift = s_cand[rows, pick], shift_cand[rows, pick]
-        crowd.xy = xy[rows, pick]
-
     @staticmethod
     def _integrate(pose: np.ndarray, v: np.ndarray, dt: float) -> np.ndarray:
         """Exact pose after moving with constant body velocity v for dt."""
@@ -331,7 +281,7 @@ class Simulator:
         """Advances the world by dt seconds under the commanded body velocity."""
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be a positive number of seconds, got {dt}")
-        self._move_people(dt)
+        self.crowd.step(dt, self.pose, self.footprint, self.index)
         drive = self._drive_dynamics if self.dynamics else self._drive
         B, q_dot, collision = drive(command, dt)
         self.pose[2] = wrap(self.pose[2])
