@@ -1,6 +1,6 @@
 """The simulator's speed: steps per second with the laser, and the laser's ray casting alone.
 
-1. Steps per second at a 10 Hz cycle in the 43 m x 30 m ``unknown-obstacles`` world with 20
+1. Steps per second (median of 3 runs) at a 10 Hz cycle in the 43 m x 30 m ``unknown-obstacles`` world with 20
    walking people and the 361-beam laser, against ir-sim (pip ``ir-sim``) on an equivalent
    world (same size and obstacles, 20 moving circles, a 361-beam 2-D lidar), one run each.
 2. One 361-beam scan in a world of 1,000 segments and 20 people: our Rust index against a
@@ -45,14 +45,19 @@ def crowded_world(n_people: int = 20, seed: int = 0):
     return replace(world, people=tuple(people))
 
 
-def bench_ours(world, steps: int) -> float:
-    sim = Simulator(world, seed=0)
-    t0 = time.perf_counter()
-    for i in range(steps):
-        r = sim.step((0.6, 0.4 if (i // 40) % 2 else -0.4))
-        if r.collision:
-            sim.reset()
-    return steps / (time.perf_counter() - t0)
+def bench_ours(world, steps: int, repeats: int = 3) -> float:
+    """Steps per second, the median of ``repeats`` runs (one run is at the mercy of whatever
+    else the machine does)."""
+    rates = []
+    for _ in range(repeats):
+        sim = Simulator(world, seed=0)
+        t0 = time.perf_counter()
+        for i in range(steps):
+            r = sim.step((0.6, 0.4 if (i // 40) % 2 else -0.4))
+            if r.collision:
+                sim.reset()
+        rates.append(steps / (time.perf_counter() - t0))
+    return float(np.median(rates))
 
 
 def bench_irsim(world, steps: int) -> float | str:

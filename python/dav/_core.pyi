@@ -72,7 +72,12 @@ class IhdrCore:
 class SegmentIndexCore:
     def __init__(self, segments: F64, cell: float) -> None: ...
     def scan(
-        self, pose: tuple[float, float, float], bearings: F64, max_range: float, circles: F64
+        self,
+        pose: tuple[float, float, float],
+        bearings: F64,
+        max_range: float,
+        circles: F64,
+        noise: F64 | None = None,
     ) -> F64: ...
     def touches_polygon(self, polygon: F64) -> bool: ...
     def clearance(self, x: float, y: float, radius: float) -> float: ...
@@ -98,6 +103,36 @@ class CrowdCore:
         walls: SegmentIndexCore,
     ) -> None: ...
     def circles(self) -> F64: ...
+
+class KinematicBaseCore:
+    def __init__(
+        self,
+        half: tuple[float, float],
+        accel: tuple[float, float, float],
+        casters: tuple[float, float, float],
+    ) -> None: ...
+    def blocked(
+        self, walls: SegmentIndexCore, people: F64, pose: tuple[float, float, float]
+    ) -> bool: ...
+    def step(
+        self,
+        walls: SegmentIndexCore,
+        people: F64,
+        pose: tuple[float, float, float],
+        velocity: tuple[float, float, float],
+        phi: tuple[float, float, float, float],
+        odometry: tuple[float, float, float],
+        target: tuple[float, float, float],
+        dt: float,
+        noise: tuple[float, ...],
+    ) -> tuple[tuple[float, ...], ...]: ...
+    def dead_reckon(
+        self,
+        phi: tuple[float, float, float, float],
+        q_dot: tuple[float, ...],
+        odometry: tuple[float, float, float],
+        dt: float,
+    ) -> tuple[tuple[float, float, float], tuple[float, float, float]]: ...
 
 class GridPlannerCore:
     def __init__(

@@ -45,6 +45,23 @@ BAD_CALLS = {
     ),
     "ihdr truncated bytes": lambda: _core.IhdrCore.from_bytes(_core.IhdrCore(2, 1).to_bytes()[:-3]),
     "segments of the wrong width": lambda: _core.SegmentIndexCore(np.zeros((2, 3), dtype=F), 1.0),
+    "scan noise of the wrong length": lambda: _core.SegmentIndexCore(
+        np.array([[0.0, 0.0, 1.0, 0.0]]), 1.0
+    ).scan((0.5, 0.5, 0.0), np.zeros(3), 5.0, np.zeros((0, 3)), np.zeros(2)),
+    "crowd of paths and speeds that differ in number": lambda: _core.CrowdCore(
+        np.zeros((4, 2)), np.zeros((2, 2)), np.ones(2), [True, True], np.ones(1), *[np.ones(2)] * 2
+    ),
+    "crowd of a non-finite speed": lambda: _core.CrowdCore(
+        np.zeros((2, 2)),
+        np.zeros((1, 2)),
+        np.ones(1),
+        [True],
+        np.full(1, np.nan),
+        *[np.ones(1)] * 2,
+    ),
+    "base blocked by people of 2 columns": lambda: _core.KinematicBaseCore(
+        (0.35, 0.35), (1.0, 1.0, 6.0), (0.09, 0.22, 0.05)
+    ).blocked(_core.SegmentIndexCore(np.zeros((0, 4)), 1.0), np.zeros((1, 2)), (0.0, 0.0, 0.0)),
     "planner cell outside the grid": lambda: _core.GridPlannerCore(*grid(3, 3), 1.0, 0.0).plan(
         5, 0
     ),

@@ -5,10 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from dav.world import WorldError, parse_world
+from dav import _core
+from dav.world import WorldError, load_world, parse_world
+from dav.world.barn import barn_world
 from dav.world.laser import Laser
 from dav.world.robot import Limits, RobotSpec
-from dav.world.sim import Simulator
+from dav.world.sim import Simulator, index_cell
 
 BOX = """\
 name: box
@@ -68,8 +70,13 @@ def test_driving_into_a_wall_stops_at_contact_and_flags_a_collision():
             break
     assert r.collision
     assert max(xs) <= 10.0 - 0.35 + 1e-9
-    assert max(xs) > 10.0 - 0.35 - 0.06  # within one sub-step of the wall
-    assert s.step((1.0, 0.0)).collision  # still pressing on it
+    # within one sub-step of the wall: 0.1 m at 1 m/s (a sub-step is at most a quarter of the
+    # footprint's side, 0.175 m); a footprint 2e-14 m short of the wall touches it
+    assert max(xs) > 10.0 - 0.35 - 0.1 - 1e-9
+    # Pressing on, it creeps up from a standstill and collides again, never through the wall.
+    again = [s.step((1.0, 0.0)) for _ in range(5)]
+    assert any(r.collision for r in again)
+    assert max(r.pose[0] for r in again) <= 10.0 - 0.35 + 1e-9
 
 
 def test_people_walk_their_paths_and_wait_for_the_robot():
@@ -198,3 +205,24 @@ def test_the_robot_description_carries_the_upper_body():
     assert sum(k.mass for k in body.links) == pytest.approx(42.7)
     with pytest.raises(ValueError, match="'jackal' has no arms"):
         RobotSpec.jackal().upper_body()
+
+
+@pytest.mark.parametrize("name", ["barn-000", "crowd", "msu-floor2"])
+def test_the_index_pitch_changes_no_range(name):
+    world = barn_world(0) if name.startswith("barn") else load_world(name)
+    s = Simulator(world, seed=0)
+    segs = np.ascontiguousarray(world.segments(unknown=True))
+    chosen = index_cell(len(segs), world.size)
+    assert 0.5 <= chosen <= 2.0
+    rng = np.random.default_rng(0)
+    lo, hi = segs[:, :2].min(0), segs[:, :2].max(0)
+    poses = np.column_stack([rng.uniform(lo, hi, (40, 2)), rng.uniform(-np.pi, np.pi, 40)])
+    circles = s.circles()
+
+    def scan_all(cell):
+        index = _core.SegmentIndexCore(segs, cell)
+        return np.array([index.scan(tuple(p), s.laser.bearings, 50.0, circles) for p in poses])
+
+    want = scan_all(chosen)
+    for cell in (0.37, 1.0, 3.1):
+        np.testing.assert_array_equal(scan_all(cell), want, err_msg=f"pitch {cell}")

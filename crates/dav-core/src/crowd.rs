@@ -101,9 +101,14 @@ impl Crowd {
                     w.cum.len()
                 )));
             }
-            let values = [w.total, w.speed, w.radius, w.sidestep];
-            if values.iter().any(|v| !v.is_finite()) {
-                return Err(Error::NonFinite(format!("person {i}: {values:?}")));
+            let values = [
+                ("total", w.total),
+                ("speed", w.speed),
+                ("radius", w.radius),
+                ("sidestep", w.sidestep),
+            ];
+            if let Some((name, v)) = values.iter().find(|(_, v)| !v.is_finite()) {
+                return Err(Error::NonFinite(format!("person {i}: {name} = {v}")));
             }
             crowd.points.extend_from_slice(w.points);
             crowd.cum.extend_from_slice(w.cum);

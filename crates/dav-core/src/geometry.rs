@@ -155,9 +155,12 @@ impl SegmentIndex {
         };
         let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
         for (i, s) in index.segments.iter().enumerate() {
-            // Every cell the segment's bounding box covers and that the segment touches.
-            let (c0, r0) = index.cell_of(s[0].min(s[2]), s[1].min(s[3]));
-            let (c1, r1) = index.cell_of(s[0].max(s[2]), s[1].max(s[3]));
+            // Every cell the segment's bounding box covers and that the segment touches; the
+            // box grown by the cells' tolerance, so that a segment on a cell's edge belongs to
+            // the cells on both sides (what touches does not then depend on the pitch).
+            let eps = 1e-9 * index.cell;
+            let (c0, r0) = index.cell_of(s[0].min(s[2]) - eps, s[1].min(s[3]) - eps);
+            let (c1, r1) = index.cell_of(s[0].max(s[2]) + eps, s[1].max(s[3]) + eps);
             for r in r0..=r1 {
                 for c in c0..=c1 {
                     if index.segment_touches_cell(s, c, r) {
@@ -219,8 +222,11 @@ impl SegmentIndex {
 
     /// Distance along the ray from (x, y) at `angle` to the nearest segment, or `max_range`.
     pub fn cast(&self, x: f64, y: f64, angle: f64, max_range: f64, stamp: &mut Stamp) -> f64 {
-        let d = [angle.cos(), angle.sin()];
-        let o = [x, y];
+        self.cast_along([x, y], [angle.cos(), angle.sin()], max_range, stamp)
+    }
+
+    /// [`SegmentIndex::cast`] from `o` along the unit direction `d`.
+    fn cast_along(&self, o: [f64; 2], d: [f64; 2], max_range: f64, stamp: &mut Stamp) -> f64 {
         stamp.next(self.segments.len());
         let mut best = max_range;
         // Clip the ray to the grid's box, then walk its cells in order.
@@ -317,12 +323,19 @@ impl SegmentIndex {
         out: &mut [f64],
     ) {
         let mut stamp = Stamp::default();
-        for (o, &b) in out.iter_mut().zip(bearings) {
-            *o = self.cast(pose[0], pose[1], pose[2] + b, max_range, &mut stamp);
+        let o = [pose[0], pose[1]];
+        let dirs: Vec<[f64; 2]> = bearings
+            .iter()
+            .map(|&b| {
+                let a = pose[2] + b;
+                [a.cos(), a.sin()]
+            })
+            .collect();
+        for (r, &d) in out.iter_mut().zip(&dirs) {
+            *r = self.cast_along(o, d, max_range, &mut stamp);
         }
         // Each circle can only shadow the beams within its angular extent as seen from the
         // sensor; bearings are sorted, so those beams form one run found by bisection.
-        let o = [pose[0], pose[1]];
         for c in circles {
             let (dx, dy) = (c[0] - o[0], c[1] - o[1]);
             let dist = dx.hypot(dy);
@@ -339,10 +352,9 @@ impl SegmentIndex {
                 let mid = centre + k as f64 * std::f64::consts::TAU;
                 let lo = bearings.partition_point(|&b| b < mid - half - 1e-12);
                 let hi = bearings.partition_point(|&b| b <= mid + half + 1e-12);
-                for i in lo..hi {
-                    let a = pose[2] + bearings[i];
-                    if let Some(t) = ray_circle(o, [a.cos(), a.sin()], c) {
-                        out[i] = out[i].min(t);
+                for (r, &d) in out[lo..hi].iter_mut().zip(&dirs[lo..hi]) {
+                    if let Some(t) = ray_circle(o, d, c) {
+                        *r = r.min(t);
                     }
                 }
             }
@@ -442,6 +454,27 @@ mod tests {
             [0.0, 6.0, 0.0, 0.0],
         ];
         SegmentIndex::new(segs, 1.0).unwrap()
+    }
+
+    #[test]
+    fn a_wall_on_a_cell_edge_touches_whatever_the_pitch() {
+        // A box's right wall at x = 10 lies on an edge of the grid for pitches 0.5, 1 and 2;
+        // a footprint 2e-14 m short of it touches it (the segment tests' 1e-12 tolerance)
+        // for every pitch, as it does for a pitch that puts the wall inside a cell.
+        let walls = vec![
+            [0.0, 0.0, 10.0, 0.0],
+            [10.0, 0.0, 10.0, 6.0],
+            [10.0, 6.0, 0.0, 6.0],
+            [0.0, 6.0, 0.0, 0.0],
+        ];
+        let x = 10.0 - 2e-14;
+        let near = [[x, 1.85], [9.3, 1.85], [9.3, 1.15], [x, 1.15]];
+        let off = near.map(|[px, py]| [px - 1e-3, py]);
+        for cell in [0.5, 1.0, 1.94, 2.0, 3.0] {
+            let idx = SegmentIndex::new(walls.clone(), cell).unwrap();
+            assert!(idx.touches_polygon(&near), "pitch {cell}");
+            assert!(!idx.touches_polygon(&off), "pitch {cell}");
+        }
     }
 
     #[test]

@@ -6,6 +6,7 @@
 //! * [`ccipca`]: candid covariance-free incremental PCA (thesis 3.5.2).
 //! * [`crowd`]: people walking their paths, yielding to the robot (the simulator's crowd).
 //! * [`geometry`]: segment index, laser ray casting, footprint collision (the world).
+//! * [`kinematic`]: the simulator's kinematic base (one control step among walls and people).
 //! * [`planner`]: grid planning with local re-planning (thesis 5.3.3-5.3.4).
 //! * [`ihdr`]: incremental hierarchical discriminant regression (thesis 3.5.3, appendix A).
 
@@ -16,6 +17,7 @@ pub mod ccipca;
 pub mod crowd;
 pub mod geometry;
 pub mod ihdr;
+pub mod kinematic;
 pub mod linalg;
 pub mod planner;
 

@@ -11,6 +11,7 @@ use dav_core::ccipca::Ccipca;
 use dav_core::crowd::{Crowd, Walker};
 use dav_core::geometry::SegmentIndex;
 use dav_core::ihdr::{IhdrParams, LeafModel, Tree};
+use dav_core::kinematic::{Base, Motion};
 use dav_core::planner::{CostToGo, Grid};
 use dav_core::Error;
 use numpy::{
@@ -509,7 +510,9 @@ impl SegmentIndexCore {
     }
 
     /// Ranges from pose (x, y, yaw) at the bearings (robot frame), against the segments and
-    /// the circles (rows cx, cy, r), clipped to max_range.
+    /// the circles (rows cx, cy, r), clipped to max_range; `noise`, one value a bearing, is
+    /// added to them before they are clipped to [0, max_range].
+    #[pyo3(signature = (pose, bearings, max_range, circles, noise=None))]
     fn scan<'py>(
         &self,
         py: Python<'py>,
@@ -517,12 +520,26 @@ impl SegmentIndexCore {
         bearings: PyReadonlyArray1<'py, f64>,
         max_range: f64,
         circles: PyReadonlyArray2<'py, f64>,
+        noise: Option<PyReadonlyArray1<'py, f64>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let bearings = slice1(&bearings, "bearings")?;
         let circles = rows::<3>(&circles, "circles")?;
         let mut out = vec![0.0; bearings.len()];
         self.index
             .scan(pose, bearings, max_range, &circles, &mut out);
+        if let Some(noise) = &noise {
+            let noise = slice1(noise, "noise")?;
+            if noise.len() != out.len() {
+                return Err(PyValueError::new_err(format!(
+                    "noise: {} values for {} bearings",
+                    noise.len(),
+                    out.len()
+                )));
+            }
+            for (r, n) in out.iter_mut().zip(noise) {
+                *r = (*r + n).clamp(0.0, max_range);
+            }
+        }
         Ok(out.to_pyarray(py))
     }
 
@@ -621,6 +638,92 @@ impl CrowdCore {
                 .flat_map(|(p, &r)| [p[0], p[1], r])
                 .collect();
         flat.to_pyarray(py).reshape([c.len(), 3])
+    }
+}
+
+/// The simulator's kinematic base (`dav_core::kinematic`).
+#[pyclass(module = "dav._core")]
+struct KinematicBaseCore {
+    base: Base,
+}
+
+/// A step's (pose, velocity, phi, q_dot, estimate, odometry, collision).
+type Stepped = (
+    [f64; 3],
+    [f64; 3],
+    [f64; 4],
+    [f64; 8],
+    [f64; 3],
+    [f64; 3],
+    bool,
+);
+
+#[pymethods]
+impl KinematicBaseCore {
+    /// `half`: the footprint's half length and width; `accel`: the limits of (v_x, v_y,
+    /// omega) per second; `casters`: (r, a, b).
+    #[new]
+    fn new(half: [f64; 2], accel: [f64; 3], casters: [f64; 3]) -> Self {
+        let [r, a, b] = casters;
+        KinematicBaseCore {
+            base: Base {
+                half,
+                accel,
+                casters: dav_core::body::base::Geometry { r, a, b },
+            },
+        }
+    }
+
+    /// Would the footprint at `pose` touch a wall or a person (rows cx, cy, r)?
+    fn blocked(
+        &self,
+        walls: PyRef<'_, SegmentIndexCore>,
+        people: PyReadonlyArray2<'_, f64>,
+        pose: [f64; 3],
+    ) -> PyResult<bool> {
+        let people = rows::<3>(&people, "people")?;
+        Ok(self.base.blocked(&walls.index, &people, pose))
+    }
+
+    /// One step of dt toward the body velocity `target`, then the encoders (plus `noise`)
+    /// and dead reckoning from `odometry`.
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &self,
+        walls: PyRef<'_, SegmentIndexCore>,
+        people: PyReadonlyArray2<'_, f64>,
+        pose: [f64; 3],
+        velocity: [f64; 3],
+        phi: [f64; 4],
+        odometry: [f64; 3],
+        target: [f64; 3],
+        dt: f64,
+        noise: [f64; 8],
+    ) -> PyResult<Stepped> {
+        let people = rows::<3>(&people, "people")?;
+        let mut m = Motion {
+            pose,
+            velocity,
+            phi,
+        };
+        let collision = self.base.drive(&walls.index, &people, &mut m, target, dt);
+        let q_dot = self.base.encoders(&m, &noise);
+        let (estimate, odometry) = self.base.dead_reckon(&m.phi, &q_dot, odometry, dt);
+        Ok((
+            m.pose, m.velocity, m.phi, q_dot, estimate, odometry, collision,
+        ))
+    }
+
+    /// (estimate, odometry): the body velocity of the joint rates `q_dot` at the steering
+    /// angles `phi` (eq. 5.16) and the pose `odometry` moved on by it for dt.
+    fn dead_reckon(
+        &self,
+        phi: [f64; 4],
+        q_dot: [f64; 8],
+        odometry: [f64; 3],
+        dt: f64,
+    ) -> ([f64; 3], [f64; 3]) {
+        self.base.dead_reckon(&phi, &q_dot, odometry, dt)
     }
 }
 
@@ -778,6 +881,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("IHDR_FORMAT_VERSION", dav_core::ihdr::FORMAT_VERSION)?;
     m.add_class::<SegmentIndexCore>()?;
     m.add_class::<CrowdCore>()?;
+    m.add_class::<KinematicBaseCore>()?;
     m.add_class::<GridPlannerCore>()?;
     body::register(m)?;
     Ok(())

@@ -55,9 +55,9 @@ class Laser:
         self, index: _core.SegmentIndexCore, pose, circles: np.ndarray, rng: np.random.Generator
     ) -> np.ndarray:
         """One scan from the true pose against the world's segments and the people (circles)."""
-        ranges = index.scan(tuple(pose), self.bearings, self.max_range, circles)
-        if self.noise_sd > 0:
-            ranges += rng.normal(0.0, self.noise_sd, size=ranges.shape)
+        noise = rng.normal(0.0, self.noise_sd, size=self.n_beams) if self.noise_sd > 0 else None
+        x, y, yaw = (float(v) for v in pose)
+        ranges = index.scan((x, y, yaw), self.bearings, self.max_range, circles, noise)
         if self.dropout > 0:
             ranges[rng.random(ranges.shape) < self.dropout] = self.max_range
-        return np.clip(ranges, 0.0, self.max_range, out=ranges)
+        return ranges

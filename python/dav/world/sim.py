@@ -22,6 +22,15 @@ from dav.world.model import Person, World, WorldError
 from dav.world.robot import RobotSpec
 
 
+def index_cell(n_segments: int, size: tuple[float, float]) -> float:
+    """The segment index's grid pitch (m): half the side of the square each segment would
+    have to itself, within [0.5, 2]. A ray then crosses few empty cells in a sparse world
+    and tests few segments a cell in a dense one (BARN's 2,500 segments in 6.5 m x 16 m);
+    the ranges do not depend on it."""
+    side = math.sqrt(size[0] * size[1] / max(n_segments, 1))
+    return min(max(side / 2, 0.5), 2.0)
+
+
 class Crowd:
     """People walking polylines at constant speeds (a closed tour, or there and back for a
     two-point path, when ``loop``; otherwise to the end and stop), all stepped at once in the
@@ -116,7 +125,11 @@ class Simulator:
             raise ValueError(f"encoder_noise must be >= 0 (rad/s), got {encoder_noise}")
         self.encoder_noise = encoder_noise
         segs = np.ascontiguousarray(world.segments(unknown=True))
-        self.index = _core.SegmentIndexCore(segs, 1.0)
+        self.index = _core.SegmentIndexCore(segs, index_cell(len(segs), world.size))
+        foot, lim = self.footprint, self.limits
+        self._body = _core.KinematicBaseCore(
+            (foot.half_length, foot.half_width), (lim.accel, lim.accel, lim.alpha), self.base.dims
+        )
         self.solid = shapely.union_all([shapely.Polygon(o.polygon) for o in world.obstacles])
         self.reset(start, seed=seed)
 
@@ -159,89 +172,39 @@ class Simulator:
 
     def blocked(self, pose, circles: np.ndarray | None = None) -> bool:
         """Would the footprint at ``pose`` touch a wall, an obstacle or a person?"""
-        if self.index.touches_polygon(self.footprint.corners(pose)):
-            return True
         circles = self.circles() if circles is None else circles
-        if not len(circles):
-            return False
-        return bool(
-            np.any(self.footprint.distance_to(pose, circles[:, 0], circles[:, 1]) <= circles[:, 2])
-        )
+        x, y, yaw = (float(v) for v in pose)
+        return self._body.blocked(self.index, circles, (x, y, yaw))
 
     # -- stepping -----------------------------------------------------------------------------
 
-    def _target(self, command) -> np.ndarray:
+    def _target(self, command) -> tuple[float, float, float]:
         """The command as (v_x, v_y, omega) within the speed limits."""
-        c = np.asarray(command, dtype=np.float64).ravel()
-        if c.shape == (2,):
-            c = np.array([c[0], 0.0, c[1]])
-        if c.shape != (3,) or not np.isfinite(c).all():
+        c = np.asarray(command, dtype=np.float64).ravel().tolist()
+        if len(c) == 2:
+            c = [c[0], 0.0, c[1]]
+        if len(c) != 3 or not all(map(math.isfinite, c)):
             raise ValueError(
                 f"command must be finite (v, omega) or (v_x, v_y, omega), got {command}"
             )
         lim = self.limits
-        return np.array(
-            [
-                min(max(c[0], lim.v_min), lim.v_max),
-                min(max(c[1], -lim.v_lateral), lim.v_lateral),
-                min(max(c[2], -lim.omega_max), lim.omega_max),
-            ]
+        vx, vy, w = c
+        return (
+            min(max(vx, lim.v_min), lim.v_max),
+            min(max(vy, -lim.v_lateral), lim.v_lateral),
+            min(max(w, -lim.omega_max), lim.omega_max),
         )
-
-    def _limit(self, command, dt: float) -> np.ndarray:
-        """The body velocity after dt: toward the command within the acceleration limits."""
-        lim = self.limits
-        step = np.array([lim.accel, lim.accel, lim.alpha]) * dt
-        return self.velocity + np.clip(self._target(command) - self.velocity, -step, step)
-
-    @staticmethod
-    def _integrate(pose: np.ndarray, v: np.ndarray, dt: float) -> np.ndarray:
-        """Exact pose after moving with constant body velocity v for dt."""
-        x, y, yaw = pose
-        vx, vy, w = v
-        if abs(w) < 1e-9:
-            dx, dy = vx * dt, vy * dt
-        else:
-            s, c = math.sin(w * dt), math.cos(w * dt)
-            dx = (vx * s - vy * (1 - c)) / w
-            dy = (vx * (1 - c) + vy * s) / w
-        cy, sy = math.cos(yaw), math.sin(yaw)
-        return np.array([x + cy * dx - sy * dy, y + sy * dx + cy * dy, yaw + w * dt])
-
-    def _drive(self, command, dt: float) -> tuple[np.ndarray, np.ndarray, bool]:
-        """The kinematic model: the body velocity ramps toward the command within the
-        acceleration limits; the pose moves in sub-steps short enough that no wall can be
-        jumped over. Returns B(phi) at the end, the joint rates and whether the robot
-        collided."""
-        v = self._limit(command, dt)
-        circles = self.circles()
-        reach = math.hypot(v[0], v[1]) * dt + abs(v[2]) * dt * 0.5 * math.hypot(
-            self.footprint.length, self.footprint.width
-        )
-        n_sub = max(1, math.ceil(reach / (0.25 * min(self.footprint.length, self.footprint.width))))
-        collision = False
-        for _ in range(n_sub):
-            candidate = self._integrate(self.pose, v, dt / n_sub)
-            if self.blocked(candidate, circles):
-                collision = True
-                v = np.zeros(3)
-                break
-            self.pose = candidate
-            self.phi = self.base.steer(self.phi, v, dt / n_sub)
-        self.velocity = v
-        B = self.base.jacobian(self.phi)
-        return B, B @ v, collision
 
     PERIOD = 0.01  # s: the base controller's sampling in the dynamic model (thesis 2.5.4)
     GAIN = 5.0  # 1/s: its velocity servo
 
-    def _drive_dynamics(self, command, dt: float) -> tuple[np.ndarray, np.ndarray, bool]:
+    def _drive_dynamics(self, target, dt: float) -> tuple[np.ndarray, bool]:
         """The dynamic model (``dynamics=True``): the base's Lagrangian dynamics on viscous
         tyres under the feedback-linearising controller of Fig. 2.15, servoing the body
-        velocity toward the command (``dav_core::body::base``), one 10 ms period at a time;
-        a period whose end pose touches anything is undone and the base stopped. The joint
-        rates returned are the encoders' increments over the step by its length."""
-        target = self._target(command)  # the servo and its acceleration limits set the ramp
+        velocity toward ``target`` (``dav_core::body::base``; the servo and its acceleration
+        limits set the ramp), one 10 ms period at a time; a period whose end pose touches
+        anything is undone and the base stopped. The joint rates returned are the encoders'
+        increments over the step by its length."""
         lim, robot = self.limits, self.robot
         max_accel = (lim.accel, lim.accel, lim.alpha)
         collision = False
@@ -275,26 +238,47 @@ class Simulator:
             state = after
         self.pose, self.velocity = np.array(state[0]), np.array(state[1])
         self.phi, self.joint_rates = np.array(state[2]), np.array(state[3])
-        return self.base.jacobian(self.phi), turned / (periods * self.PERIOD), collision
+        return turned / (periods * self.PERIOD), collision
 
     def step(self, command, dt: float = 0.1) -> StepResult:
         """Advances the world by dt seconds under the commanded body velocity."""
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be a positive number of seconds, got {dt}")
+        target = self._target(command)
         self.crowd.step(dt, self.pose, self.footprint, self.index)
-        drive = self._drive_dynamics if self.dynamics else self._drive
-        B, q_dot, collision = drive(command, dt)
+        noise = (
+            self.rng.normal(0.0, self.encoder_noise, size=8)
+            if self.encoder_noise > 0
+            else np.zeros(8)
+        )
+        state = (tuple(self.pose.tolist()), tuple(self.odometry.tolist()))
+        if self.dynamics:
+            q_dot, collision = self._drive_dynamics(target, dt)
+            q_dot = q_dot + noise
+            estimate, odometry = self._body.dead_reckon(
+                tuple(self.phi.tolist()), tuple(q_dot.tolist()), state[1], dt
+            )
+        else:
+            pose, velocity, phi, q_dot, estimate, odometry, collision = self._body.step(
+                self.index,
+                self.crowd.circles(),
+                state[0],
+                tuple(self.velocity.tolist()),
+                tuple(self.phi.tolist()),
+                state[1],
+                target,
+                dt,
+                tuple(noise.tolist()),
+            )
+            self.pose, self.velocity, self.phi = np.array(pose), np.array(velocity), np.array(phi)
         self.pose[2] = wrap(self.pose[2])
-        if self.encoder_noise > 0:
-            q_dot = q_dot + self.rng.normal(0.0, self.encoder_noise, size=8)
-        estimate = np.linalg.solve(B.T @ B, B.T @ q_dot)
-        self.odometry = self._integrate(self.odometry, estimate, dt)
+        self.odometry = np.array(odometry)
         self.time += dt
         new_scan = self.time + 1e-9 >= self._next_scan
         if new_scan:
             self.scan = self.laser.measure(self.index, self.pose, self.circles(), self.rng)
             self._next_scan += 1.0 / self.laser.rate_hz
-        return self._result(q_dot, estimate, collision, new_scan)
+        return self._result(np.array(q_dot), np.array(estimate), collision, new_scan)
 
     def _result(self, q_dot, estimate, collision: bool, new_scan: bool) -> StepResult:
         """The step's result, also kept as ``self.last`` for whoever drives next."""
