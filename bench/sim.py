@@ -1,8 +1,9 @@
 """The simulator's speed: steps per second with the laser, and the laser's ray casting alone.
 
-1. Steps per second (median of 3 runs) at a 10 Hz cycle in the 43 m x 30 m ``unknown-obstacles`` world with 20
-   walking people and the 361-beam laser, against ir-sim (pip ``ir-sim``) on an equivalent
-   world (same size and obstacles, 20 moving circles, a 361-beam 2-D lidar), one run each.
+1. Steps per second at a 10 Hz cycle in the 43 m x 30 m ``unknown-obstacles`` world with 20
+   walking people and the 361-beam laser (ours: the median of 3 runs), against ir-sim (pip
+   ``ir-sim``) on an equivalent world (same size and obstacles, 20 moving circles, a 361-beam
+   2-D lidar), one run.
 2. One 361-beam scan in a world of 1,000 segments and 20 people: our Rust index against a
    straightforward numpy vectorised ray-segment intersection and against shapely 2.
 
