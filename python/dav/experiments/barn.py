@@ -12,8 +12,9 @@ challenge's clip c = 2 (``score``) and with c = 4, that of the published DWA fig
 The robot is told nothing of the world but its goal: the planner starts from an empty map (no
 obstacle, no wall) and builds it from the laser as it goes, as move_base's costmap does, and
 plans for the centre of a robot of the body's inscribed radius (``GridPlanner(inflation=...)``).
-Three drivers follow that planner: the learned navigator, the dynamic window baseline and the
-scripted teacher.
+Four drivers follow that planner: the learned navigator, the same brain behind the motor
+gate's innate veto (``guarded``: :class:`~dav.nav.guard.Guard` with its defaults, fixed before
+any BARN run), the dynamic window baseline and the scripted teacher.
 
 The learned navigator is taught as the learning-based entries of the benchmark are, on the 250
 worlds outside the test subset (:data:`TRAINING_WORLDS`; ``--quick``: 12 of them, one pass): in
@@ -39,6 +40,7 @@ from dav.experiments.runner import Context, Report
 from dav.nav import presets
 from dav.nav.drive import Episode, drive
 from dav.nav.dwa import DynamicWindow
+from dav.nav.guard import Guard
 from dav.nav.navigator import Brain
 from dav.nav.oracle import Oracle
 from dav.nav.planner import GridPlanner
@@ -121,10 +123,11 @@ def one_run(args) -> dict:
         kw = {"brain": None, "controller": BARN_TEACHER}
     else:
         kw = {"brain": Brain.load(brain_path), "controller": None}
+        kw["guard"] = Guard(JACKAL) if driver == "guarded" else None
     r = drive(
         sim,
-        kw["brain"],
-        controller=kw["controller"],
+        kw.pop("brain"),
+        **kw,
         seconds=SECONDS,
         goal=goal,
         goal_radius=1.0,
@@ -207,7 +210,12 @@ def run(ctx: Context) -> Report:
     return Report(metrics=metrics, thesis={}, notes=notes, plots=[plot_per_world(ctx.out, rows)])
 
 
-DRIVERS = {"learned": "learned navigator", "dwa": "our dynamic window", "oracle": "teacher"}
+DRIVERS = {
+    "learned": "learned navigator",
+    "guarded": "learned, innate veto",
+    "dwa": "our dynamic window",
+    "oracle": "teacher",
+}
 OUTCOMES = ("success", "collision", "timeout")
 
 

@@ -12,13 +12,15 @@ has 4,655 corrections, as many as the thesis's Dav (2,000 with ``--quick``). "Th
 scenarios were not the same as the training scenarios": it then wanders ``crowd`` (30 m, eight
 walkers both ways in two lanes, who wait when the robot is in their way) for 30 simulated
 minutes (3 with ``--quick``),
-as do the teacher itself, the teacher with its tracking on (``tracking``) and the dynamic
-window baseline, on the same heading.
+as do the same brain behind the motor gate's innate veto (``guarded``,
+:class:`~dav.nav.guard.Guard`: an action whose arc would not stay clear for a second gives way
+to another primed context's, or a stop), the teacher itself, the teacher with its tracking on
+(``tracking``) and the dynamic window baseline, on the same heading.
 
 Counted for each: collisions (those with a person behind the laser's scan line, whom no
 180-degree scan shows, also apart as ``blind``), passes from one end of the corridor to the
 other, path length, least clearance, and the longest stop (a person and the robot that wait
-for each other show as a long one).
+for each other show as a long one), and the cycles the veto replaced the brain's action.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from dav.nav import presets
 from dav.nav.controller import Teacher
 from dav.nav.drive import Episode, drive
 from dav.nav.dwa import DynamicWindow
+from dav.nav.guard import Guard
 from dav.nav.route import Route
 from dav.plotting import figure, save
 from dav.world import load_world
@@ -45,7 +48,10 @@ SAMPLES = 4655  # corrections the thesis's Dav was taught for Example 2 (5.5.2)
 VISIT = 3000  # cycles of a teaching visit (5 minutes)
 TEACHING_WORLD = "tuning-crowd"
 TRACKING = 1.0  # s a walker's way is kept clear by the tracking teacher, driving alone
-NAMES = DRIVER_NAMES | {"tracking": "teacher yielding to tracked walkers"}
+NAMES = DRIVER_NAMES | {
+    "guarded": "learned navigator behind the innate veto",
+    "tracking": "teacher yielding to tracked walkers",
+}
 
 
 def passes(x: np.ndarray, length: float) -> int:
@@ -98,11 +104,11 @@ def teach_in_crowd(
 
 class Watch:
     """Per-cycle bookkeeping of a run in the crowd: collisions with a person behind the scan
-    line, and the longest time the robot stood still."""
+    line, the longest time the robot stood still, and the cycles the veto acted in."""
 
     def __init__(self, sim: Simulator, dt: float = 0.1):
         self.sim, self.dt = sim, dt
-        self.blind, self.longest, self._still = 0, 0.0, 0.0
+        self.blind, self.longest, self._still, self.vetoed = 0, 0.0, 0.0, 0
         self._pose = sim.pose.copy()
         self._touching = False
 
@@ -112,6 +118,7 @@ class Watch:
         self._pose = pose.copy()
         self._still = self._still + self.dt if moved.max() < 1e-3 else 0.0
         self.longest = max(self.longest, self._still)
+        self.vetoed += cycle.source == "guard"
         touching = cycle.result.collision
         if touching and not self._touching and self._behind(pose):
             self.blind += 1
@@ -141,6 +148,7 @@ def run(ctx: Context) -> Report:
         brain.save(ctx.out / "brain-crowd.dav")
         controllers = {
             "learned": {"brain": brain},
+            "guarded": {"brain": brain, "guard": Guard()},
             "dwa": {"brain": None, "controller": DynamicWindow()},
             "oracle": {"brain": None, "controller": presets.crowd_teacher()},
             "tracking": {"brain": None, "controller": presets.crowd_teacher(predict=TRACKING)},
@@ -167,6 +175,8 @@ def run(ctx: Context) -> Report:
             metrics[f"{name}_path_length"] = r.path_length
             metrics[f"{name}_min_clearance"] = r.min_clearance
             metrics[f"{name}_longest_stop"] = watch.longest
+            if name == "guarded":
+                metrics["guarded_vetoed_cycles"] = float(watch.vetoed)
             bar.advance(task)
     metrics["minutes"] = seconds / 60
     metrics["taught_samples"] = float(brain.samples)

@@ -18,6 +18,7 @@ import numpy as np
 
 from dav.geometry import bearing_from, relative
 from dav.nav.controller import Controller, Teacher
+from dav.nav.guard import Guard
 from dav.nav.localize import PoseFilter
 from dav.nav.navigator import Brain
 from dav.nav.planner import GridPlanner, HeadingSmoother
@@ -87,7 +88,9 @@ class Episode:
     a taught action) after the brain has learned it, so that other brains learn the same.
 
     ``values=True`` lets the brain's value system choose among its primed contexts (and queue
-    them for rewards), at the cost of a retrieval per cycle.
+    them for rewards), at the cost of a retrieval per cycle. A ``guard`` (the motor gate's
+    innate veto, :class:`~dav.nav.guard.Guard`) replaces a brain's action whose arc would not
+    stay clear by another primed context's, or stops; ``vetoed`` counts its vetoes.
     """
 
     def __init__(
@@ -106,6 +109,7 @@ class Episode:
         localizer: PoseFilter | None = None,
         goal_radius: float = 0.5,
         values: bool = False,
+        guard: Guard | None = None,
         on_lesson: Callable[..., None] | None = None,
         dt: float = 0.1,
     ):
@@ -123,6 +127,7 @@ class Episode:
         self.goal, self.planner, self.route, self.scope = goal, planner, route, scope
         self.sense, self.heading_in_context, self.on_lesson = sense, heading_in_context, on_lesson
         self.localizer, self.goal_radius, self.values, self.dt = localizer, goal_radius, values, dt
+        self.guard, self.vetoed = guard, 0
         self.smoother = HeadingSmoother(10)
         self.result = sim.last
         self.poses = [sim.pose.copy()]
@@ -180,6 +185,13 @@ class Episode:
         else:
             x, z, attention = brain.features(result.scan, velocity, heading)
             action, primed = brain.decide(x) if self.values else (brain.act(x), [])
+            if self.guard is not None and action is not None and imposed is None:
+                others = [p.y for p in (primed or brain.primed(x))]
+                action, vetoed = self.guard.release(
+                    [action, *others], scan, laser.bearings, laser.max_range, velocity
+                )
+                self.vetoed += vetoed
+                source = "guard" if vetoed else source
         lesson = None
         if imposed is not None and brain is None:
             action, source = np.asarray(imposed, dtype=np.float64), "agent"

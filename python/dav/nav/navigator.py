@@ -130,6 +130,11 @@ class Brain:
         learned policy in one call (the counterpart of :meth:`learn_one`)."""
         return self.act(self.features(ranges, velocity, heading)[0])
 
+    def primed(self, x: np.ndarray, k: int = 5) -> list[PrimedContext]:
+        """The k primed contexts of a context vector, nearest first (none before anything was
+        learned)."""
+        return self.tree.retrieve(x, k) if self.samples else []
+
     def decide(self, x: np.ndarray, k: int = 5) -> tuple[np.ndarray | None, list[PrimedContext]]:
         """The action the value system chooses (eq. 4.3) and the k primed contexts it chose
         from, nearest first; the nearest is queued for the rewards to come."""

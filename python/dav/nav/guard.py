@@ -1,0 +1,61 @@
+"""The motor gate's innate veto: a learned action is released only when its arc stays clear.
+
+Thesis 3.5.4 gives the motor mapping a gate that decides whether an intended action is
+issued and a subsumption of one source's action by another's, both innate; 3.5.5 gives the
+value system its innate aversions (a "bad button"). The guard is the aversion to a bump made
+innate in the gate: before the brain's action is executed, the footprint driven on its arc
+for ``horizon`` seconds (the teacher's check, ``dav_core::arcs``) must keep ``margin`` from
+every laser hit, or at least come no nearer to any than it is now, so that the robot can
+still leave a person who stopped beside it. An action that fails is replaced by the first
+that passes among the actions of the brain's other primed contexts, nearest first, then the
+same actions' turns on the spot; when none passes the robot stops. The brain learns nothing
+from the veto: what it was taught stays as taught.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from dav.nav.arcs import robot_arc_clearance, scan_points
+from dav.world.robot import RobotSpec
+
+
+@dataclass
+class Guard:
+    """See the module docstring; ``robot`` is the body whose footprint and limits are checked."""
+
+    robot: RobotSpec = field(default_factory=RobotSpec.dav)
+    horizon: float = 1.0  # seconds a released arc must stay clear
+    margin: float = 0.05  # metres it must keep from every hit (or come no nearer than now)
+
+    def __post_init__(self) -> None:
+        for name in ("horizon", "margin"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0) or (name == "horizon" and value == 0):
+                raise ValueError(f"Guard.{name} must be a positive number, got {value}")
+
+    def release(
+        self, actions, ranges: np.ndarray, bearings: np.ndarray, max_range: float, velocity
+    ) -> tuple[np.ndarray, bool]:
+        """(the action to execute, whether the first of ``actions`` was vetoed). ``actions``
+        are (v, omega) rows, the brain's retrieved action first; ``velocity`` is the robot's
+        (v, omega) now."""
+        wanted = np.asarray(actions, dtype=np.float64).reshape(-1, 2)
+        if not len(wanted):
+            raise ValueError("the guard needs at least one action to release")
+        turns = np.column_stack([np.zeros(len(wanted)), wanted[:, 1]])
+        candidates = np.vstack([wanted, turns])
+        pts = scan_points(ranges, bearings, max_range)
+        cap = self.margin + 1e-3  # nothing farther matters to the test below
+        _, here = robot_arc_clearance(pts, 0.0, 0.0, self.robot, self.horizon, (0.0, 0.0), cap)
+        least = min(self.margin, float(here) - 1e-3)
+        free, clear = robot_arc_clearance(
+            pts, candidates[:, 0], candidates[:, 1], self.robot, self.horizon, velocity, cap
+        )
+        safe = np.flatnonzero((free >= self.horizon) & (clear >= least))
+        if len(safe) and safe[0] == 0:
+            return wanted[0], False
+        return (candidates[safe[0]] if len(safe) else np.zeros(2)), True

@@ -1,0 +1,98 @@
+"""The motor gate's innate veto: hand-built scans where the answer is known."""
+
+import numpy as np
+import pytest
+
+from dav.nav.drive import drive
+from dav.nav.guard import Guard
+from dav.nav.navigator import Brain
+from dav.world import parse_world
+from dav.world.laser import Laser
+from dav.world.robot import RobotSpec
+from dav.world.sim import Simulator
+
+BEARINGS = np.linspace(-np.pi / 2, np.pi / 2, 361)
+MAX = 50.0
+
+
+def scan_of(points) -> np.ndarray:
+    """The ranges at BEARINGS of a scan that sees ``points`` (robot frame), one a beam."""
+    ranges = np.full(len(BEARINGS), MAX)
+    for x, y in points:
+        i = int(np.argmin(np.abs(BEARINGS - np.arctan2(y, x))))
+        ranges[i] = min(ranges[i], float(np.hypot(x, y)))
+    return ranges
+
+
+def wall_ahead(x: float):
+    return [(x, y) for y in np.linspace(-2, 2, 201)]
+
+
+def test_a_fast_action_into_a_wall_gives_way_to_a_slower_primed_one():
+    # Wall 0.8 m ahead, the front 0.45 m from it. From rest, (1, 0) ramps at 1 m/s^2: the
+    # poses every 0.2 s put the centre 0.6 m on after 1 s, through the wall; (0.3, 0) 0.28 m,
+    # 0.17 m short of it.
+    ranges = scan_of(wall_ahead(0.8))
+    action, vetoed = Guard().release([(1.0, 0.0), (0.3, 0.0)], ranges, BEARINGS, MAX, (0, 0))
+    assert vetoed
+    np.testing.assert_array_equal(action, [0.3, 0.0])
+    action, vetoed = Guard().release([(0.3, 0.0), (1.0, 0.0)], ranges, BEARINGS, MAX, (0, 0))
+    assert not vetoed
+    np.testing.assert_array_equal(action, [0.3, 0.0])
+
+
+def test_with_no_primed_action_clear_it_turns_on_the_spot_or_stops():
+    # 0.6 m to the wall: turning in place sweeps the corners to 0.495 m, 0.105 m short of it.
+    ranges = scan_of(wall_ahead(0.6))
+    action, vetoed = Guard().release([(0.5, 1.0)], ranges, BEARINGS, MAX, (0, 0))
+    assert vetoed
+    np.testing.assert_array_equal(action, [0.0, 1.0])
+    # 0.45 m: the corners would reach it; no turn is clear, so it stops.
+    ranges = scan_of(wall_ahead(0.45))
+    action, vetoed = Guard().release([(0.5, 1.0)], ranges, BEARINGS, MAX, (0, 0))
+    assert vetoed
+    np.testing.assert_array_equal(action, [0.0, 0.0])
+
+
+def test_inside_the_margin_it_may_leave_but_not_come_nearer():
+    # A person 0.02 m beside the robot's left side (inside the 0.05 m margin): driving on
+    # straight comes no nearer and is released; turning left into them is not.
+    person = [(x, 0.37) for x in np.linspace(-0.1, 0.1, 9)]
+    ranges = scan_of(person)
+    action, vetoed = Guard().release([(0.3, 0.0)], ranges, BEARINGS, MAX, (0, 0))
+    assert not vetoed
+    action, vetoed = Guard().release([(0.3, 1.0)], ranges, BEARINGS, MAX, (0, 0))
+    assert vetoed
+    assert action[0] == 0.0 and action[1] <= 0.0  # a stop (turning in place sweeps into them)
+
+
+@pytest.mark.parametrize("bad", [{"horizon": 0.0}, {"margin": -0.1}, {"horizon": float("nan")}])
+def test_bad_settings_are_named(bad):
+    name = next(iter(bad))
+    with pytest.raises(ValueError, match=f"Guard.{name} must be"):
+        Guard(**bad)
+
+
+BOX = """\
+name: box
+size: [10.0, 6.0]
+walls: [[[0, 0], [10, 0], [10, 6], [0, 6], [0, 0]]]
+start: [2.0, 3.0, 0.0]
+"""
+
+
+def test_a_brain_taught_only_to_drive_on_stops_short_of_the_wall_when_guarded():
+    world = parse_world(BOX, "box.yaml")
+    robot = RobotSpec.dav().with_(laser=Laser(noise_sd=0.0))
+    brain = Brain()
+    sim = Simulator(world, robot=robot, seed=0)
+    for _ in range(5):  # whatever it sees, it was taught full speed ahead
+        brain.learn_one(sim.last.scan, (0.0, 0.0), 0.0, (1.0, 0.0))
+    runs = {}
+    for guarded in (False, True):
+        sim = Simulator(world, robot=robot, seed=0)
+        guard = Guard(robot) if guarded else None
+        runs[guarded] = drive(sim, brain, seconds=20, stop_on_collision=False, guard=guard)
+    assert runs[False].collisions >= 1
+    assert runs[True].collisions == 0
+    assert runs[True].trajectory[:, 0].max() > 10.0 - 0.35 - 0.6  # it did drive up to the wall
