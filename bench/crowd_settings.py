@@ -13,8 +13,11 @@ reports the 30 m ``crowd`` corridor, which no choice has seen. Each row undoes o
 * an arc that brings the teacher no nearer to anything is safe inside its margin (undone: the
   plain oracle, which neither tracks nor has that rule).
 
-For the teachers the rows also give their own runs (driving, not teaching). Reports
-collisions, passes and the longest stop over the three seeds. About 12 minutes on two cores.
+For the teachers the rows also give their own runs (driving, not teaching). The brain taught
+as the experiment teaches also drives behind the motor gate's innate veto
+(:class:`~dav.nav.guard.Guard`), at its defaults (1 s, 0.05 m) and at a shorter horizon and a
+wider margin. Reports collisions, passes and the longest stop over the three seeds. About 15
+minutes on two cores.
 
     python bench/crowd_settings.py
 """
@@ -43,6 +46,7 @@ from dav.experiments.crowd import (  # noqa: E402
 )
 from dav.nav import presets  # noqa: E402
 from dav.nav.drive import drive  # noqa: E402
+from dav.nav.guard import Guard  # noqa: E402
 from dav.nav.oracle import Oracle  # noqa: E402
 from dav.world import load_world  # noqa: E402
 from dav.world.sim import Simulator  # noqa: E402
@@ -76,7 +80,14 @@ VARIANTS = {  # name: (teacher, brain told the heading)
 }
 
 
-def tuning_drive(brain, controller, seed: int, give_heading: bool = True) -> tuple:
+GUARDS = {  # name: the veto's settings, for the brain taught as the experiment teaches
+    "behind the veto (1 s, 0.05 m)": {},
+    "behind the veto (0.5 s, 0.05 m)": {"horizon": 0.5},
+    "behind the veto (1 s, 0.1 m)": {"margin": 0.1},
+}
+
+
+def tuning_drive(brain, controller, seed: int, give_heading: bool = True, guard=None) -> tuple:
     """(collisions, passes, longest stop) of 10 minutes in the tuning corridor."""
     world = load_world(TEACHING_WORLD)
     start = (world.size[0] / 2, world.size[1] / 2, math.pi)
@@ -88,6 +99,7 @@ def tuning_drive(brain, controller, seed: int, give_heading: bool = True) -> tup
         controller=controller,
         route=corridor_route(world),
         heading_in_context=give_heading,
+        guard=guard,
         seconds=MINUTES * 60,
         stop_on_collision=False,
         on_cycle=watch,
@@ -107,7 +119,11 @@ def job(args) -> dict:
     )
     learned = tuning_drive(brain, None, seed + 100, give_heading)
     alone = tuning_drive(None, teacher(), seed + 100)
-    return {"learned": learned, "teacher": alone}
+    guarded = {}
+    if name == "as the experiment teaches":
+        for g, settings in GUARDS.items():
+            guarded[g] = tuning_drive(brain, None, seed + 100, give_heading, Guard(**settings))
+    return {"learned": learned, "teacher": alone, "guarded": guarded}
 
 
 def summary(runs: list[tuple]) -> str:
@@ -128,6 +144,9 @@ def main() -> None:
         rows[f"{name}: learned"] = summary([r["learned"] for r in mine])
         rows[f"{name}: its teacher alone"] = summary([r["teacher"] for r in mine])
         print(name, rows[f"{name}: learned"], "|", rows[f"{name}: its teacher alone"], flush=True)
+        for g in mine[0]["guarded"]:
+            rows[f"{name}: learned, {g}"] = summary([r["guarded"][g] for r in mine])
+            print(f"  {g}:", rows[f"{name}: learned, {g}"], flush=True)
     title = f"crowd's tuning split: {TEACHING_WORLD}, seeds 100-102, {MINUTES:.0f} minutes"
     report(rows, title, Path("results/bench/crowd_settings.json"))
 

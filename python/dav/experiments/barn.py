@@ -29,6 +29,7 @@ brain taught on 225 of those worlds and driven on the other 25 (:data:`TUNING_WO
 from __future__ import annotations
 
 import csv
+import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -163,6 +164,7 @@ def run(ctx: Context) -> Report:
     teaching, passes = (
         (TRAINING_WORLDS[:12], 1) if ctx.quick else (TRAINING_WORLDS, TEACHING_PASSES)
     )
+    clock = time.perf_counter()
     with ctx.progress() as bar:
         task = bar.add_task(
             f"teaching on {len(teaching)} training worlds, {passes} passes",
@@ -178,8 +180,9 @@ def run(ctx: Context) -> Report:
         )
         brain_path = ctx.out / "brain-barn.dav"
         brain.save(brain_path)
-        metrics, rows = {}, []
+        metrics, rows = {"teaching_wall_seconds": time.perf_counter() - clock}, []
         for driver in DRIVERS:
+            clock = time.perf_counter()
             jobs = [
                 (w, k, driver, brain_path, ctx.seed * 100_000 + w * 10 + k, ctx.worlds)
                 for w in worlds
@@ -201,6 +204,7 @@ def run(ctx: Context) -> Report:
                 )
             times = [r["time"] for r in results if r["success"]]
             metrics[f"{driver}_time"] = float(np.mean(times)) if times else float("nan")
+            metrics[f"{driver}_wall_seconds"] = time.perf_counter() - clock
     metrics["worlds"], metrics["runs_per_world"] = len(worlds), runs
     metrics["taught_worlds"], metrics["taught_samples"] = len(teaching), brain.samples
     write_per_world(ctx.out / "per-world.csv", rows)
