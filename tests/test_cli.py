@@ -181,8 +181,12 @@ def test_experiment_barn_quick(tmp_path):
     assert m["learned_success"] >= 0.2
     assert 10.0 / 2.0 <= m["learned_time"] < 100.0
     assert m["learned_score"] > 0
-    # The scripted teacher, on a map it builds from its laser, never touches a cylinder.
+    # The scripted teacher, on a map it builds from its laser, never touches a cylinder; nor
+    # does the same brain behind the innate veto, which reaches at least as many goals (here
+    # the brain alone collides in one of the five worlds).
     assert m["oracle_collision"] == 0 and m["oracle_success"] >= 0.6
+    assert m["guarded_collision"] == 0 and m["guarded_success"] >= m["learned_success"]
+    assert m["teaching_wall_seconds"] > 0 and m["guarded_wall_seconds"] > 0
 
 
 def test_barn_robots_start_with_an_empty_map_and_learn_it_from_the_laser():
