@@ -5,7 +5,9 @@ acceleration), refuses any move that would make the footprint touch a wall, an o
 person (the robot stays put and the step is flagged ``collision``), integrates the casters'
 steering angles, reads the encoders (q_dot = B(phi) v plus noise, eq. 2.7), updates dead
 reckoning (eq. 5.16) and returns a laser scan (the latest one between scans, thesis 2.6.2).
-Everything random draws from the simulator's own seeded generator.
+Everything random draws from the simulator's own seeded generator. The people, the base and
+the ray casting are stepped in the Rust core (``dav_core::crowd``, ``dav_core::kinematic``,
+``dav_core::geometry``).
 """
 
 from __future__ import annotations
