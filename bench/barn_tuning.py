@@ -8,8 +8,10 @@ experiment reports. Rows: the learned navigator with each choice undone (one pas
 worlds, or three; the brain's attention threshold and reach at 3 m instead of T = 2 m), and
 the dynamic window under six speed rules (``slow_clearance``, ``slowest``; none: its top speed
 everywhere). Reports success, collision and the 2 OT score. About 20 minutes on two cores.
+With ``--guards`` it runs only the brain taught as the experiment teaches, driven behind the
+innate veto at its defaults and at other horizons and margins (about 8 minutes, one core).
 
-    python bench/barn_tuning.py
+    python bench/barn_tuning.py [--guards]
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import os
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
 
+import sys  # noqa: E402
 import tempfile  # noqa: E402
 from dataclasses import replace  # noqa: E402
 from multiprocessing import Pool  # noqa: E402
@@ -29,6 +32,7 @@ from _report import report  # noqa: E402
 
 from dav.experiments import barn  # noqa: E402
 from dav.nav import presets  # noqa: E402
+from dav.nav.guard import Guard  # noqa: E402
 
 TEACH = [w for w in barn.TRAINING_WORLDS if w not in barn.TUNING_WORLDS]
 RUNS = 2
@@ -49,6 +53,14 @@ WINDOWS = {  # name: (slow_clearance, slowest)
 }
 
 
+GUARDS = {  # name: the veto's (horizon, margin)
+    "behind the veto, 1 s, 0.05 m (the experiment's)": (1.0, 0.05),
+    "behind the veto, 0.5 s, 0.05 m": (0.5, 0.05),
+    "behind the veto, 1.5 s, 0.05 m": (1.5, 0.05),
+    "behind the veto, 1 s, 0.1 m": (1.0, 0.1),
+}
+
+
 def drive_tuning(driver: str, brain_path: str | None) -> dict:
     """Success, collision and score over the tuning worlds, RUNS runs each."""
     jobs = [
@@ -60,14 +72,31 @@ def drive_tuning(driver: str, brain_path: str | None) -> dict:
     return {k: float(np.mean([r[k] for r in runs])) for k in ("success", "collision", "score")}
 
 
-def learned(name: str) -> dict:
+def taught(name: str, tmp: str) -> str:
+    """The file of a brain taught on the tuning split's training worlds as ``name`` says."""
     threshold, passes = BRAINS[name]
     brain = presets.new_brain(threshold, reach=threshold)
     barn.teach_on_worlds(brain, TEACH, passes=passes, seed=SEED)
+    path = str(Path(tmp) / "brain.dav")
+    brain.save(path)
+    return path
+
+
+def learned(name: str) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
-        path = str(Path(tmp) / "brain.dav")
-        brain.save(path)
-        return drive_tuning("learned", path)
+        return drive_tuning("learned", taught(name, tmp))
+
+
+def guarded() -> dict[str, dict]:
+    """The brain taught as the experiment teaches, behind each veto of GUARDS."""
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        path = taught(next(iter(BRAINS)), tmp)
+        for name, (horizon, margin) in GUARDS.items():
+            # this process's BARN veto, which barn.one_run drives
+            barn.BARN_GUARD = Guard(barn.JACKAL, horizon=horizon, margin=margin)
+            out[name] = drive_tuning("guarded", path)
+    return out
 
 
 def window(name: str) -> dict:
@@ -82,18 +111,23 @@ def job(args) -> dict:
     return learned(name) if kind == "brain" else window(name)
 
 
+def line(r: dict) -> str:
+    return f"success {r['success']:.2f}, collision {r['collision']:.2f}, score {r['score']:.3f}"
+
+
 def main() -> None:
+    worlds = len(barn.TUNING_WORLDS)
+    title = f"BARN's tuning split: {worlds} worlds x {RUNS} runs, taught on {len(TEACH)}"
+    if "--guards" in sys.argv[1:]:
+        rows = {name: line(r) for name, r in guarded().items()}
+        report(rows, title, Path("results/bench/barn_tuning_guards.json"))
+        return
     jobs = [("brain", n) for n in BRAINS] + [("window", n) for n in WINDOWS]
     rows = {}
     with Pool(2) as pool:
         for (_, name), r in zip(jobs, pool.imap(job, jobs), strict=True):
-            rows[name] = (
-                f"success {r['success']:.2f}, collision {r['collision']:.2f}, "
-                f"score {r['score']:.3f}"
-            )
+            rows[name] = line(r)
             print(name, rows[name], flush=True)
-    worlds = len(barn.TUNING_WORLDS)
-    title = f"BARN's tuning split: {worlds} worlds x {RUNS} runs, taught on {len(TEACH)}"
     report(rows, title, Path("results/bench/barn_tuning.json"))
 
 

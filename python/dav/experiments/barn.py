@@ -65,6 +65,7 @@ PUBLISHED_DWA = {
 # them in the test subset: success 0.60 there, against 0.16 at the body's top speed).
 BARN_TEACHER = Oracle(JACKAL, margin=0.1)  # teaches the learned navigator, and drives itself
 BARN_DWA = DynamicWindow(JACKAL, margin=0.05, horizon=1.0, slow_clearance=3.0, slowest=0.05)
+BARN_GUARD = Guard(JACKAL)  # the innate veto of the guarded driver, at its defaults
 
 
 def barn_world(index: int, folder: Path | None):
@@ -124,7 +125,7 @@ def one_run(args) -> dict:
         kw = {"brain": None, "controller": BARN_TEACHER}
     else:
         kw = {"brain": Brain.load(brain_path), "controller": None}
-        kw["guard"] = Guard(JACKAL) if driver == "guarded" else None
+        kw["guard"] = BARN_GUARD if driver == "guarded" else None
     r = drive(
         sim,
         kw.pop("brain"),
