@@ -9,7 +9,7 @@
 //! The paths are given padded to one length (the last point repeated, cumulative lengths
 //! `inf`), which fixes on which segment a point at a given arc length lies.
 
-use crate::geometry::SegmentIndex;
+use crate::geometry::{footprint_distance, SegmentIndex};
 use crate::Error;
 
 /// m/s a person steps aside at.
@@ -18,17 +18,6 @@ pub const LATERAL: f64 = 1.0;
 pub const LOOK: f64 = 2.0;
 /// m a person keeps from the robot's footprint.
 const KEEP: f64 = 0.05;
-
-/// Distance from the point `p` to the rectangle of half sizes `half` = (length / 2,
-/// width / 2) at `pose` = (x, y, yaw); 0 inside.
-pub fn footprint_distance(pose: [f64; 3], half: [f64; 2], p: [f64; 2]) -> f64 {
-    let (c, s) = (pose[2].cos(), pose[2].sin());
-    let (dx, dy) = (p[0] - pose[0], p[1] - pose[1]);
-    let (lx, ly) = (c * dx + s * dy, -s * dx + c * dy);
-    let ex = (lx.abs() - half[0]).max(0.0);
-    let ey = (ly.abs() - half[1]).max(0.0);
-    ex.hypot(ey)
-}
 
 /// `a mod b` as numpy computes it: the sign of `b`.
 fn modulo(a: f64, b: f64) -> f64 {

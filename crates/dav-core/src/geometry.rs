@@ -57,6 +57,18 @@ pub fn ray_circle(o: [f64; 2], d: [f64; 2], c: &[f64; 3]) -> Option<f64> {
     }
 }
 
+/// Distance from the point `p` to the rectangle of half sizes `half` = (length / 2,
+/// width / 2) at `pose` = (x, y, yaw); 0 inside. (The arc check has its own, squared and
+/// without `hypot`, for speed; this one matches numpy's `hypot` bit for bit.)
+pub fn footprint_distance(pose: [f64; 3], half: [f64; 2], p: [f64; 2]) -> f64 {
+    let (c, s) = (pose[2].cos(), pose[2].sin());
+    let (dx, dy) = (p[0] - pose[0], p[1] - pose[1]);
+    let (lx, ly) = (c * dx + s * dy, -s * dx + c * dy);
+    let ex = (lx.abs() - half[0]).max(0.0);
+    let ey = (ly.abs() - half[1]).max(0.0);
+    ex.hypot(ey)
+}
+
 /// Do the closed segments p and q intersect?
 pub fn segments_intersect(p: &Segment, q: &Segment) -> bool {
     let orient = |ax: f64, ay: f64, bx: f64, by: f64, cx: f64, cy: f64| {

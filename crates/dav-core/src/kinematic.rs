@@ -8,8 +8,7 @@
 //! reckoning integrates the least-squares body velocity of eq. 5.16.
 
 use crate::body::base::Geometry;
-use crate::crowd::footprint_distance;
-use crate::geometry::SegmentIndex;
+use crate::geometry::{footprint_distance, SegmentIndex};
 
 /// The pose after moving at the constant body velocity `v` = (v_x, v_y, omega) for `dt`.
 pub fn integrate(pose: [f64; 3], v: [f64; 3], dt: f64) -> [f64; 3] {

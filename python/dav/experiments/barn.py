@@ -119,17 +119,19 @@ def one_run(args) -> dict:
     sim = Simulator(world, seed=seed, robot=JACKAL)
     planner = laser_planner(world)
     goal = world.goals["G1"]
+    brain = controller = guard = None
     if driver == "dwa":
-        kw = {"brain": None, "controller": BARN_DWA}
+        controller = BARN_DWA
     elif driver == "oracle":
-        kw = {"brain": None, "controller": BARN_TEACHER}
+        controller = BARN_TEACHER
     else:
-        kw = {"brain": Brain.load(brain_path), "controller": None}
-        kw["guard"] = BARN_GUARD if driver == "guarded" else None
+        brain = Brain.load(brain_path)
+        guard = BARN_GUARD if driver == "guarded" else None
     r = drive(
         sim,
-        kw.pop("brain"),
-        **kw,
+        brain,
+        controller=controller,
+        guard=guard,
         seconds=SECONDS,
         goal=goal,
         goal_radius=1.0,

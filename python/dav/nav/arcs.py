@@ -105,6 +105,16 @@ def robot_arc_clearance(
     )
 
 
+def least_to_keep(points, robot: RobotSpec, margin: float, cap: float) -> float:
+    """The least clearance an arc must keep to count as safe: ``margin``, or where the robot
+    stands nearer than that to a point already, the clearance it has now (less 1 mm), so that
+    an arc that brings it no nearer is safe and it can leave a person who stopped beside it.
+    ``cap`` is the clearance beyond which the check stops looking (see :func:`arc_clearance`)."""
+    # standing still from rest: every pose of the check is the start, so one step will do
+    _, here = robot_arc_clearance(points, 0.0, 0.0, robot, 0.2, (0.0, 0.0), cap)
+    return min(margin, float(here) - 1e-3) if here < cap else margin
+
+
 def clutter_speed(
     ranges: np.ndarray, robot: RobotSpec, slow_clearance: float, slowest: float
 ) -> float:

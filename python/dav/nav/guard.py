@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from dav.nav.arcs import robot_arc_clearance, scan_points
+from dav.nav.arcs import least_to_keep, robot_arc_clearance, scan_points
 from dav.world.robot import RobotSpec
 
 
@@ -50,8 +50,7 @@ class Guard:
         candidates = np.vstack([wanted, turns])
         pts = scan_points(ranges, bearings, max_range)
         cap = self.margin + 1e-3  # nothing farther matters to the test below
-        _, here = robot_arc_clearance(pts, 0.0, 0.0, self.robot, self.horizon, (0.0, 0.0), cap)
-        least = min(self.margin, float(here) - 1e-3)
+        least = least_to_keep(pts, self.robot, self.margin, cap)
         free, clear = robot_arc_clearance(
             pts, candidates[:, 0], candidates[:, 1], self.robot, self.horizon, velocity, cap
         )

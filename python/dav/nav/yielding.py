@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from dav.nav.arcs import least_to_keep
 from dav.nav.oracle import CLEARANCE_CAP, Oracle
 from dav.nav.tracking import MovingClusters
 
@@ -34,5 +35,4 @@ class YieldingTeacher(Oracle):
 
     def _least(self, pts, velocity) -> float:
         """The margin, or the clearance of standing still where that is less (no nearer)."""
-        _, here = self._clearance(pts, 0.0, 0.0, (0.0, 0.0))
-        return min(self.margin, float(here[0]) - 1e-3) if here[0] < CLEARANCE_CAP else self.margin
+        return least_to_keep(pts, self.robot, self.margin, CLEARANCE_CAP)

@@ -253,21 +253,21 @@ class Simulator:
             if self.encoder_noise > 0
             else np.zeros(8)
         )
-        state = (tuple(self.pose.tolist()), tuple(self.odometry.tolist()))
+        odometry = tuple(self.odometry.tolist())
         if self.dynamics:
             q_dot, collision = self._drive_dynamics(target, dt)
             q_dot = q_dot + noise
             estimate, odometry = self._body.dead_reckon(
-                tuple(self.phi.tolist()), tuple(q_dot.tolist()), state[1], dt
+                tuple(self.phi.tolist()), tuple(q_dot.tolist()), odometry, dt
             )
         else:
             pose, velocity, phi, q_dot, estimate, odometry, collision = self._body.step(
                 self.index,
                 self.crowd.circles(),
-                state[0],
+                tuple(self.pose.tolist()),
                 tuple(self.velocity.tolist()),
                 tuple(self.phi.tolist()),
-                state[1],
+                odometry,
                 target,
                 dt,
                 tuple(noise.tolist()),
