@@ -2,16 +2,18 @@
 
 The tuning split of the BARN experiment (issue 13): the learned navigator is taught, as
 ``dav experiment barn`` teaches it, on the 225 training worlds that are not tuning worlds, and
-driven on the 25 tuning worlds (1, 13, ..., 289), 2 runs each; the dynamic window's speed rule
-is chosen on the same 25. Neither sees a world of the test subset (0, 6, ..., 294), which the
-experiment reports. Rows: the learned navigator with each choice undone (one pass over the
-worlds, or three; the brain's attention threshold and reach at 3 m instead of T = 2 m), and
-the dynamic window under six speed rules (``slow_clearance``, ``slowest``; none: its top speed
-everywhere). Reports success, collision and the 2 OT score. About 20 minutes on two cores.
-With ``--guards`` it runs only the brain taught as the experiment teaches, driven behind the
-innate veto at its defaults and at other horizons and margins (about 8 minutes, one core).
+driven on the 25 tuning worlds (1, 13, ..., 289), 2 runs each; the teacher's creep margin with
+the planner's radius, and the dynamic window's speed rule and whether it may stand, are chosen
+on the same 25 worlds, 8 runs each. None sees a world of the test subset (0, 6, ..., 294),
+which the experiment reports. Rows: the learned navigator with each choice undone (one pass
+over the worlds, or three; the brain's attention threshold and reach at 3 m instead of
+T = 2 m), the teacher under six creep margins and radii, the window under seven rules.
+Reports success, collision and the 2 OT score. About 30 minutes on two cores; ``--drivers``
+runs only the teacher's and the window's rows (about 8 minutes). With ``--guards`` it runs
+only the brain taught as the experiment teaches, driven behind the innate veto at its defaults
+and at other horizons and margins (about 8 minutes, one core).
 
-    python bench/barn_tuning.py [--guards]
+    python bench/barn_tuning.py [--drivers | --guards]
 """
 
 from __future__ import annotations
@@ -43,14 +45,24 @@ BRAINS = {  # name: (attention threshold = reach, passes)
     "three passes": (presets.THRESHOLD, 3),
     "T and reach 3 m": (3.0, barn.TEACHING_PASSES),
 }
-WINDOWS = {  # name: (slow_clearance, slowest)
-    "window at its top speed everywhere": (None, 1.0),
-    "window slow within 2 m, 5 %": (2.0, 0.05),
-    "window slow within 3 m, 5 % (the experiment's)": (3.0, 0.05),
-    "window slow within 4 m, 5 %": (4.0, 0.05),
-    "window slow within 3 m, 10 %": (3.0, 0.1),
-    "window slow within 3 m, 2.5 %": (3.0, 0.025),
+TEACHERS = {  # name: (creep_margin, the planner's radius)
+    "teacher creeping at 0.05 m, planned for 0.265 m (the experiment's)": (0.05, 0.265),
+    "teacher at 0.1 m everywhere, planned for the body (0.215 m)": (None, 0.215),
+    "teacher creeping at 0.05 m, planned for the body (0.215 m)": (0.05, 0.215),
+    "teacher creeping at 0.03 m, planned for 0.245 m": (0.03, 0.245),
+    "teacher creeping at 0.07 m, planned for 0.285 m": (0.07, 0.285),
+    "teacher creeping at 0.05 m, planned for 0.315 m": (0.05, 0.315),
 }
+WINDOWS = {  # name: (slow_clearance, slowest, keep_moving)
+    "window slow within 3 m, 5 %, keeps moving (the experiment's)": (3.0, 0.05, True),
+    "window slow within 3 m, 5 %, may stand": (3.0, 0.05, False),
+    "window at its top speed everywhere, keeps moving": (None, 1.0, True),
+    "window slow within 2 m, 5 %, keeps moving": (2.0, 0.05, True),
+    "window slow within 4 m, 5 %, keeps moving": (4.0, 0.05, True),
+    "window slow within 3 m, 10 %, keeps moving": (3.0, 0.1, True),
+    "window slow within 3 m, 2.5 %, keeps moving": (3.0, 0.025, True),
+}
+DRIVER_RUNS = 8  # the teacher's and the window's runs a world (no teaching to pay for)
 
 
 GUARDS = {  # name: the veto's (horizon, margin)
@@ -61,15 +73,15 @@ GUARDS = {  # name: the veto's (horizon, margin)
 }
 
 
-def drive_tuning(driver: str, brain_path: str | None) -> dict:
-    """Success, collision and score over the tuning worlds, RUNS runs each."""
+def drive_tuning(driver: str, brain_path: str | None, runs: int = RUNS) -> dict:
+    """Success, collision and score over the tuning worlds, ``runs`` runs each."""
     jobs = [
         (w, k, driver, brain_path, SEED * 100_000 + w * 10 + k, None)
         for w in barn.TUNING_WORLDS
-        for k in range(RUNS)
+        for k in range(runs)
     ]
-    runs = [barn.one_run(job) for job in jobs]
-    return {k: float(np.mean([r[k] for r in runs])) for k in ("success", "collision", "score")}
+    results = [barn.one_run(job) for job in jobs]
+    return {k: float(np.mean([r[k] for r in results])) for k in ("success", "collision", "score")}
 
 
 def taught(name: str, tmp: str) -> str:
@@ -100,15 +112,28 @@ def guarded() -> dict[str, dict]:
 
 
 def window(name: str) -> dict:
-    slow_clearance, slowest = WINDOWS[name]
+    slow_clearance, slowest, keep_moving = WINDOWS[name]
     # this process's BARN window, which barn.one_run drives
-    barn.BARN_DWA = replace(barn.BARN_DWA, slow_clearance=slow_clearance, slowest=slowest)
-    return drive_tuning("dwa", None)
+    barn.BARN_DWA = replace(
+        barn.BARN_DWA, slow_clearance=slow_clearance, slowest=slowest, keep_moving=keep_moving
+    )
+    return drive_tuning("dwa", None, DRIVER_RUNS)
+
+
+def teacher(name: str) -> dict:
+    creep_margin, radius = TEACHERS[name]
+    # this process's BARN teacher and planner, which barn.one_run drives
+    barn.BARN_TEACHER = replace(barn.BARN_TEACHER, creep_margin=creep_margin)
+    barn.PLANNED_RADIUS = radius
+    return drive_tuning("oracle", None, DRIVER_RUNS)
+
+
+KINDS = {"brain": learned, "window": window, "teacher": teacher}
 
 
 def job(args) -> dict:
     kind, name = args
-    return learned(name) if kind == "brain" else window(name)
+    return KINDS[kind](name)
 
 
 def line(r: dict) -> str:
@@ -122,13 +147,19 @@ def main() -> None:
         rows = {name: line(r) for name, r in guarded().items()}
         report(rows, title, Path("results/bench/barn_tuning_guards.json"))
         return
-    jobs = [("brain", n) for n in BRAINS] + [("window", n) for n in WINDOWS]
+    drivers = [("teacher", n) for n in TEACHERS] + [("window", n) for n in WINDOWS]
+    if "--drivers" in sys.argv[1:]:
+        jobs, out = drivers, "barn_tuning_drivers.json"
+        title = f"BARN's tuning split: {worlds} worlds x {DRIVER_RUNS} runs"
+    else:
+        jobs, out = [("brain", n) for n in BRAINS] + drivers, "barn_tuning.json"
     rows = {}
-    with Pool(2) as pool:
+    # a fresh process a row: each row sets its own process's BARN drivers
+    with Pool(2, maxtasksperchild=1) as pool:
         for (_, name), r in zip(jobs, pool.imap(job, jobs), strict=True):
             rows[name] = line(r)
             print(name, rows[name], flush=True)
-    report(rows, title, Path("results/bench/barn_tuning.json"))
+    report(rows, title, Path("results/bench") / out)
 
 
 if __name__ == "__main__":

@@ -198,7 +198,8 @@ def test_barn_robots_start_with_an_empty_map_and_learn_it_from_the_laser():
     world = load_world("barn-000")
     planner = laser_planner(world)
     assert not planner.grid.occupied.any()
-    assert planner.inflation == pytest.approx(0.43 / 2)  # the Jackal's inscribed radius
+    # the Jackal's inscribed radius and the teacher's creep margin
+    assert planner.inflation == pytest.approx(0.43 / 2 + 0.05)
     sim = Simulator(world, seed=0, robot=RobotSpec.jackal())
     scan, laser = sim.last.scan, sim.laser
     assert planner.observe(sim.pose, scan, laser.bearings, laser.max_range) > 0

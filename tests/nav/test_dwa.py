@@ -46,3 +46,21 @@ def test_moving_fast_near_an_obstacle_it_never_commands_more_than_the_top_speed(
 def test_bad_settings_are_refused(kw, message):
     with pytest.raises(ValueError, match=message):
         DynamicWindow(JACKAL, **kw)
+
+
+def test_able_to_move_it_does_not_stand_facing_its_heading():
+    from dav.nav.arcs import robot_arc_clearance, scan_points
+
+    # At rest, the heading straight ahead, a post 0.45 m away 23 degrees to the right. Standing
+    # still aligns as well as driving straight on and keeps the most clearance of all, so the
+    # window that may stand stands, for ever.
+    ranges = OPEN.copy()
+    ranges[np.abs(BEARINGS + 0.4) < 0.05] = 0.45
+    standing = DynamicWindow(JACKAL, margin=0.05, horizon=1.0)
+    assert standing.action(ranges, BEARINGS, 30.0, 0.0, (0.0, 0.0)) == pytest.approx([0, 0])
+    mover = DynamicWindow(JACKAL, margin=0.05, horizon=1.0, keep_moving=True)
+    v, w = mover.action(ranges, BEARINGS, 30.0, 0.0, (0.0, 0.0))
+    assert v > 0
+    pts = scan_points(ranges[::2], BEARINGS[::2], 30.0)
+    free, clear = robot_arc_clearance(pts, v, w, JACKAL, 1.0, (0.0, 0.0))
+    assert float(free) >= 1.0 and float(clear) >= 0.05  # and the arc it took keeps clear

@@ -64,3 +64,29 @@ def test_a_faster_body_gets_more_speeds_not_coarser_ones():
     assert jackal == pytest.approx(np.arange(9) * 0.25)
     with pytest.raises(ValueError, match="speed_step must be a positive speed"):
         Oracle(speed_step=0.0)
+
+
+def corridor_scan(bearings, half_gap: float, length: float = 3.0) -> np.ndarray:
+    """Ranges to two walls at y = +-half_gap from x = 0 to ``length`` (30 m past their end)."""
+    s = np.abs(np.sin(bearings))
+    to_wall = np.where(s > 1e-9, half_gap / np.maximum(s, 1e-9), np.inf)
+    return np.where(to_wall * np.cos(bearings) <= length, to_wall, 30.0)
+
+
+def test_it_creeps_through_a_gap_it_would_not_drive_through():
+    from dav.world.robot import RobotSpec
+
+    jackal = RobotSpec.jackal()  # half width 0.215 m: 0.07 m to spare each side
+    bearings = np.linspace(-math.pi / 2, math.pi / 2, 361)
+    ranges = corridor_scan(bearings, 0.215 + 0.07)
+    strict = Oracle(jackal, margin=0.1)
+    assert strict.action(ranges, bearings, 30.0, 0.0)[0] == 0.0  # no arc keeps 0.1 m
+    creeping = Oracle(jackal, margin=0.1, creep_margin=0.05)
+    # the slowest arc keeps 0.07 >= 0.05; the next (0.5 m/s, what the clutter allows) must
+    # keep 0.1 and does not
+    assert creeping.action(ranges, bearings, 30.0, 0.0) == pytest.approx([0.25, 0.0])
+    assert creeping.intervene((0.25, 0.0), ranges, bearings, 30.0, 0.0) is None
+    imposed = creeping.intervene((0.5, 0.0), ranges, bearings, 30.0, 0.0)
+    assert imposed == pytest.approx([0.25, 0.0])
+    # 0.04 m a side: too tight even to creep
+    assert creeping.action(corridor_scan(bearings, 0.255), bearings, 30.0, 0.0)[0] == 0.0

@@ -216,3 +216,68 @@ def test_an_inflated_planner_does_not_plan_through_a_gap_narrower_than_the_body(
     assert wide.heading((1.0, 2.0, 0.0)) is not None
     with pytest.raises(ValueError, match="inflation must be a length >= 0"):
         GridPlanner(grid, inflation=-0.1)
+
+
+FIELD = """
+name: unseen-wall
+size: [10.0, 10.0]
+walls: [[[0, 0], [10, 0], [10, 10], [0, 10], [0, 0]]]
+obstacles:
+  - {polygon: [[0, 4.8], [8.5, 4.8], [8.5, 5.2], [0, 5.2]], known: false}
+start: [3.0, 2.0, 1.5707963267948966]
+goals: {G: [3.0, 9.0]}
+"""
+
+
+def test_where_algorithm_1_leaves_no_way_the_whole_grid_is_replanned():
+    from dataclasses import replace
+
+    # A map built from the laser (BARN's): empty at first, so the first plan runs straight
+    # through the wall the robot then sees, and so does every old plan around the envelope.
+    world = parse_world(FIELD)
+    laser = Laser(noise_sd=0.0)
+    scan = Simulator(world, robot=RobotSpec.dav().with_(laser=laser), seed=0).reset().scan
+    pose = np.array(world.start)
+
+    def seeing():
+        planner = presets.planner(replace(world, walls=(), obstacles=()), inflation=0.215)
+        planner.plan(world.goals["G"])
+        planner.observe(pose, scan, laser.bearings, laser.max_range)
+        return planner
+
+    alone = seeing()
+    alone.core.replan(np.ascontiguousarray(alone.envelope(pose, scan, laser.bearings, 5.0)))
+    assert alone.core.heading(*alone.cell(pose), None) < 0  # Algorithm 1 alone: no way
+    planner = seeing()
+    planner.replan(pose, scan, laser.bearings, 5.0)
+    path = planner.path(pose)
+    assert np.hypot(*(path[-1] - world.goals["G"])) < 0.1
+    crossing = path[np.abs(path[:, 1] - 5.0) < 0.25]
+    assert (crossing[:, 0] > 8.5 + 0.215).all()  # round the wall's open end, as the body fits
+
+
+def test_from_a_cell_the_inflation_blocks_the_heading_leads_out_towards_the_goal():
+    from dav.world.grid import OccupancyGrid
+
+    occ = np.zeros((60, 60), dtype=bool)
+    occ[30, 30] = True  # a post at (3.05, 3.05)
+    planner = GridPlanner(OccupancyGrid(occ, 0.1), inflation=0.3)
+    for goal, pose in [((5.5, 3.05), (3.2, 3.05, math.pi)), ((0.5, 3.05), (3.2, 3.1, 0.0))]:
+        planner.plan(goal)
+        assert planner.blocked[planner.cell(pose)]  # 0.15 m from the post: inside
+        assert planner.core.heading(*planner.cell(pose), None) < 0  # no plan from there
+        # Followed in 5 cm steps, the way out leaves the blocked disc, never over the post,
+        # and hands over to the plan, which then leads to the goal.
+        at, steps = np.asarray(pose[:2], dtype=np.float64), 0
+        while planner.blocked[planner.cell(at)]:
+            heading = planner.heading((*at, 0.0))
+            at = at + 0.05 * np.array([math.cos(heading), math.sin(heading)])
+            steps += 1
+            assert not planner.grid.occupied[planner.cell(at)] and steps < 10
+        assert planner.core.heading(*planner.cell(at), None) >= 0
+        assert np.hypot(*(planner.path((*at, 0.0))[-1] - goal)) < 0.1
+    # A cell from which the goal cannot be reached, not blocked: no heading at all
+    occ[:, 45] = True
+    walled = GridPlanner(OccupancyGrid(occ, 0.1), inflation=0.3)
+    walled.plan((5.5, 3.05))
+    assert walled.heading((1.0, 1.0, 0.0)) is None

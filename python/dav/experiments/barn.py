@@ -11,7 +11,8 @@ challenge's clip c = 2 (``score``) and with c = 4, that of the published DWA fig
 
 The robot is told nothing of the world but its goal: the planner starts from an empty map (no
 obstacle, no wall) and builds it from the laser as it goes, as move_base's costmap does, and
-plans for the centre of a robot of the body's inscribed radius (``GridPlanner(inflation=...)``).
+plans for the centre of a robot of the body's inscribed radius and the teacher's creep margin
+(:data:`PLANNED_RADIUS`, ``GridPlanner(inflation=...)``).
 Four drivers follow that planner: the learned navigator, the same brain behind the motor
 gate's innate veto (``guarded``: :class:`~dav.nav.guard.Guard` with its defaults, fixed before
 any BARN run), the dynamic window baseline and the scripted teacher.
@@ -61,10 +62,16 @@ PUBLISHED_DWA = {
 }
 
 
-# The window's speed follows the clutter (chosen on the tuning worlds 1, 13, ..., 289, none of
-# them in the test subset: success 0.60 there, against 0.16 at the body's top speed).
-BARN_TEACHER = Oracle(JACKAL, margin=0.1)  # teaches the learned navigator, and drives itself
-BARN_DWA = DynamicWindow(JACKAL, margin=0.05, horizon=1.0, slow_clearance=3.0, slowest=0.05)
+# Chosen on BARN's tuning split (bench/barn_tuning.py; none of its worlds is in the test
+# subset). The teacher keeps 0.1 m and creeps through a gap at 0.05 m; the window's speed
+# follows the clutter and, able to move, it moves.
+BARN_TEACHER = Oracle(JACKAL, margin=0.1, creep_margin=0.05)  # teaches, and drives itself
+BARN_DWA = DynamicWindow(
+    JACKAL, margin=0.05, horizon=1.0, slow_clearance=3.0, slowest=0.05, keep_moving=True
+)
+# The planner plans for the centre of a body that keeps the teacher's creep margin: a plan
+# through a gap only the bare body fits leaves the teacher circling at its mouth.
+PLANNED_RADIUS = JACKAL.footprint.width / 2 + BARN_TEACHER.creep_margin
 BARN_GUARD = Guard(JACKAL)  # the innate veto of the guarded driver, at its defaults
 
 
@@ -76,9 +83,9 @@ def barn_world(index: int, folder: Path | None):
 
 def laser_planner(world) -> GridPlanner:
     """The planner of a robot told nothing but its goal: an empty map of the world's extent,
-    filled from the laser as it drives, planning for the Jackal's inscribed radius."""
+    filled from the laser as it drives, planning for a body of :data:`PLANNED_RADIUS`."""
     empty = replace(world, walls=(), obstacles=())
-    return presets.planner(empty, inflation=JACKAL.footprint.width / 2)
+    return presets.planner(empty, inflation=PLANNED_RADIUS)
 
 
 TEST_WORLDS = list(range(0, 300, 6))  # the benchmark's 50-world test subset

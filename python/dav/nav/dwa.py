@@ -33,6 +33,9 @@ class DynamicWindow:
     # sees one cycle ahead then enters clutter too fast to find an admissible arc in it).
     slow_clearance: float | None = None
     slowest: float = 0.1
+    # True: a window that can move, moves. Standing still scores the best alignment of all
+    # (a turn in place ends facing the heading), and held the window where it stood.
+    keep_moving: bool = False
 
     def __post_init__(self) -> None:
         if self.slow_clearance is not None and not self.slow_clearance > 0:
@@ -73,6 +76,8 @@ class DynamicWindow:
         # Admissible: keeps the margin, and can brake to a stop within the free distance.
         admissible = (V * V / (2 * lim.accel) <= V * free + 1e-9) & (clear >= self.margin)
         admissible &= free > self.dt
+        if self.keep_moving and (admissible & (V > 0)).any():
+            admissible &= V > 0
         if not admissible.any():
             return np.array([0.0, lim.omega_max if heading >= 0 else -lim.omega_max])
         end_heading = W * self.horizon * 0.5

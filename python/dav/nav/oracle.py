@@ -40,6 +40,9 @@ class Oracle:
     # (with a 2 m/s body in steps of 0.5 m/s, its slowest arc, 1 m in the horizon, rarely fits
     # in clutter, and it waits where 0.25 m/s would creep through).
     speed_step: float = 0.25
+    # The least clearance (m) its slowest arcs (``speed_step``) must keep: a careful driver
+    # creeps through a gap it would not drive through. None: ``margin`` at every speed.
+    creep_margin: float | None = None
 
     @property
     def v_max(self) -> float:
@@ -72,6 +75,14 @@ class Oracle:
         """The least clearance an arc must keep to count as safe."""
         return self.margin
 
+    def _least_at(self, least: float, v):
+        """The least clearance of arcs at speeds ``v``: ``least``, or at a creep the smaller
+        ``creep_margin``."""
+        if self.creep_margin is None:
+            return least
+        creeping = np.asarray(v) <= self.speed_step + 1e-9
+        return np.where(creeping, min(least, self.creep_margin), least)
+
     def action(
         self,
         ranges: np.ndarray,
@@ -92,7 +103,8 @@ class Oracle:
         room = clutter_speed(ranges, self.robot, self.slow_clearance, 0.25)
         # A careful driver also slows down to turn towards a heading far off its nose.
         turning = self.v_max * float(np.clip(1.0 - abs(heading) / (math.pi / 2), 0.2, 1.0))
-        forward = (free >= self.horizon) & (clear >= least) & (self._v > 0)
+        forward = (free >= self.horizon) & (clear >= self._least_at(least, self._v))
+        forward &= self._v > 0
         forward &= self._v <= room + 1e-9
         moving = forward & (self._v <= turning + 1e-9)
         if not moving.any():
@@ -135,6 +147,6 @@ class Oracle:
             return mine
         v, w = float(robot_action[0]), float(robot_action[1])
         free, clear = self._clearance(pts, v, w, velocity)
-        unsafe = float(free[0]) < self.horizon or float(clear[0]) < least
+        unsafe = float(free[0]) < self.horizon or float(clear[0]) < self._least_at(least, v)
         far = abs(v - mine[0]) > self.tolerance_v or abs(w - mine[1]) > self.tolerance_omega
         return mine if (unsafe or far) else None

@@ -81,8 +81,9 @@ class GridPlanner:
         self.grid = OccupancyGrid(grid.occupied.copy(), grid.resolution, grid.origin)
         self.weights = weights or CostWeights()
         self.inflation = inflation
+        cost, self.blocked = self.cell_costs()
         self.core = _core.GridPlannerCore(
-            *self.cell_costs(), self.weights.beta * grid.resolution, self.weights.gamma
+            cost, self.blocked, self.weights.beta * grid.resolution, self.weights.gamma
         )
         self.goal: tuple[int, int] | None = None
 
@@ -118,9 +119,40 @@ class GridPlanner:
 
     def heading(self, pose) -> float | None:
         """The planned heading at the robot's cell (world frame, radians), None if the goal
-        cannot be reached from there."""
-        d = self.core.heading(*self.cell(pose), self._facing(pose))
-        return None if d < 0 else float(HEADINGS[d])
+        cannot be reached from there. From a cell the inflation blocks (the body has come
+        nearer an obstacle than the plan allows), the way out: see :meth:`way_out`."""
+        cell = self.cell(pose)
+        d = self.core.heading(*cell, self._facing(pose))
+        if d >= 0:
+            return float(HEADINGS[d])
+        return self.way_out(pose) if self.blocked[cell] else None
+
+    def way_out(self, pose) -> float | None:
+        """The bearing (world frame) from the pose to the cell in sight (no occupied cell on the
+        straight way), within the inflation radius and a cell more, whose cost to go plus beta
+        times the distance to it is least; None when no such cell reaches the goal. A plan
+        never enters a blocked cell, so a robot inside one would otherwise have no heading."""
+        res = self.grid.resolution
+        r = int(math.ceil(self.inflation / res)) + 1
+        row, col = self.cell(pose)
+        ny, nx = self.grid.shape
+        r0, r1 = max(row - r, 0), min(row + r + 1, ny)
+        c0, c1 = max(col - r, 0), min(col + r + 1, nx)
+        k = self.cost_to_go()[r0:r1, c0:c1]
+        centres = self.centre(np.argwhere(np.ones(k.shape, dtype=bool)) + (r0, c0))
+        here = np.asarray(pose[:2], dtype=np.float64)
+        offsets = centres - here
+        total = k.ravel() + self.weights.beta * np.hypot(offsets[:, 0], offsets[:, 1])
+        # only cells in sight: the straight way to one crosses no occupied cell
+        along = here + np.linspace(0.0, 1.0, 2 * r + 2)[:, None, None] * offsets
+        rows, cols = self.grid.cell_of(along.reshape(-1, 2))
+        rows, cols = np.clip(rows, 0, ny - 1), np.clip(cols, 0, nx - 1)
+        hidden = self.grid.occupied[rows, cols].reshape(along.shape[:2]).any(axis=0)
+        total[hidden] = np.inf
+        if not np.isfinite(total).any():
+            return None
+        dx, dy = offsets[int(np.argmin(total))]
+        return math.atan2(dy, dx)
 
     def path(self, pose, max_cells: int = 100_000) -> np.ndarray:
         """The planned path from the pose as cell centres (N, 2), empty if none."""
@@ -150,7 +182,8 @@ class GridPlanner:
         count = int(np.count_nonzero(new))
         if count:
             self.grid.occupied[rows[new], cols[new]] = True
-            self.core.update(*self.cell_costs())
+            cost, self.blocked = self.cell_costs()
+            self.core.update(cost, self.blocked)
         return count
 
     def envelope(self, pose, ranges: np.ndarray, bearings: np.ndarray, scope: float) -> np.ndarray:
@@ -193,8 +226,13 @@ class GridPlanner:
         return bool(np.hypot(*(end - np.asarray(pose[:2]))) <= scope)
 
     def replan(self, pose, ranges: np.ndarray, bearings: np.ndarray, scope: float) -> None:
-        """Algorithm 1: new k and b inside the laser envelope, from k on its boundary."""
+        """Algorithm 1: new k and b inside the laser envelope, from k on its boundary. Where
+        that leaves the robot no way (every boundary state's plan runs through what the laser
+        has seen since, as when a map built from the laser fills in), the whole grid is
+        re-planned: Algorithm 1 has nothing to start from there."""
         self.core.replan(np.ascontiguousarray(self.envelope(pose, ranges, bearings, scope)))
+        if self.heading(pose) is None:
+            self.core.plan(*self.goal)
 
 
 class HeadingSmoother:
