@@ -33,8 +33,8 @@ class DynamicWindow:
     # sees one cycle ahead then enters clutter too fast to find an admissible arc in it).
     slow_clearance: float | None = None
     slowest: float = 0.1
-    # True: a window that can move, moves. Standing still scores the best alignment of all
-    # (a turn in place ends facing the heading), and held the window where it stood.
+    # True: a window that can move, moves. Standing still aligns as well as driving straight
+    # on and keeps the most clearance, so a window that may stand stood for ever by a post.
     keep_moving: bool = False
 
     def __post_init__(self) -> None:
