@@ -139,7 +139,7 @@ class GridPlanner:
         r0, r1 = max(row - r, 0), min(row + r + 1, ny)
         c0, c1 = max(col - r, 0), min(col + r + 1, nx)
         k = self.cost_to_go()[r0:r1, c0:c1]
-        centres = self.centre(np.argwhere(np.ones(k.shape, dtype=bool)) + (r0, c0))
+        centres = self.centre(np.indices(k.shape).reshape(2, -1).T + (r0, c0))
         here = np.asarray(pose[:2], dtype=np.float64)
         offsets = centres - here
         total = k.ravel() + self.weights.beta * np.hypot(offsets[:, 0], offsets[:, 1])
