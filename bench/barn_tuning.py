@@ -2,18 +2,21 @@
 
 The tuning split of the BARN experiment (issue 13): the learned navigator is taught, as
 ``dav experiment barn`` teaches it, on the 225 training worlds that are not tuning worlds, and
-driven on the 25 tuning worlds (1, 13, ..., 289), 2 runs each; the teacher's creep margin with
-the planner's radius, and the dynamic window's speed rule and whether it may stand, are chosen
-on the same 25 worlds, 8 runs each. None sees a world of the test subset (0, 6, ..., 294),
-which the experiment reports. Rows: the learned navigator with each choice undone (one pass
-over the worlds, or three; the brain's attention threshold and reach at 3 m instead of
-T = 2 m), the teacher under six creep margins and radii, the window under seven rules.
-Reports success, collision and the 2 OT score. About 30 minutes on two cores; ``--drivers``
-runs only the teacher's and the window's rows (about 8 minutes). With ``--guards`` it runs
-only the brain taught as the experiment teaches, driven behind the innate veto at its defaults
-and at other horizons and margins (about 8 minutes, one core).
+driven on the 25 tuning worlds (1, 13, ..., 289), 2 runs each, alone and behind the innate
+veto; the teacher's creep margin with the planner's radius, and the dynamic window's speed rule
+and whether it may stand, are chosen on the same 25 worlds, 8 runs each. None sees a world of
+the test subset (0, 6, ..., 294), which the experiment reports. Rows: the learned navigator
+with each choice undone (teaching visits that run on while the robot stands, or end after 1 or
+4 s of it; one pass over the worlds, or three; the brain's attention threshold and reach at
+3 m instead of T = 2 m), the teacher under six creep margins and radii, the window under seven
+rules. Reports success, collision and the 2 OT score. About 40 minutes on two cores;
+``--brains`` runs only the navigator's rows (about 25 minutes), ``--drivers`` only the
+teacher's and the window's (about 8 minutes). With ``--guards`` it runs only the brain taught
+as the experiment teaches, driven behind the veto as the experiment drives it (the passing arc
+nearest to the brain's when no primed action passes) and with each choice undone (a stop
+instead, other horizons and margins; about 8 minutes, one core).
 
-    python bench/barn_tuning.py [--drivers | --guards]
+    python bench/barn_tuning.py [--brains | --drivers | --guards]
 """
 
 from __future__ import annotations
@@ -39,11 +42,18 @@ from dav.nav.guard import Guard  # noqa: E402
 TEACH = [w for w in barn.TRAINING_WORLDS if w not in barn.TUNING_WORLDS]
 RUNS = 2
 SEED = 100  # the teaching seed; the experiment teaches with seeds 0, 1, ...
-BRAINS = {  # name: (attention threshold = reach, passes)
-    "as the experiment teaches (T 2 m, 2 passes)": (presets.THRESHOLD, barn.TEACHING_PASSES),
-    "one pass": (presets.THRESHOLD, 1),
-    "three passes": (presets.THRESHOLD, 3),
-    "T and reach 3 m": (3.0, barn.TEACHING_PASSES),
+BRAINS = {  # name: (attention threshold = reach, passes, seconds standing that end a visit)
+    "as the experiment teaches (T 2 m, 2 passes, a visit ends after 2 s standing)": (
+        presets.THRESHOLD,
+        barn.TEACHING_PASSES,
+        barn.STOOD,
+    ),
+    "visits run on while the robot stands": (presets.THRESHOLD, barn.TEACHING_PASSES, None),
+    "a visit ends after 1 s standing": (presets.THRESHOLD, barn.TEACHING_PASSES, 1.0),
+    "a visit ends after 4 s standing": (presets.THRESHOLD, barn.TEACHING_PASSES, 4.0),
+    "one pass": (presets.THRESHOLD, 1, barn.STOOD),
+    "three passes": (presets.THRESHOLD, 3, barn.STOOD),
+    "T and reach 3 m": (3.0, barn.TEACHING_PASSES, barn.STOOD),
 }
 TEACHERS = {  # name: (creep_margin, the planner's radius)
     "teacher creeping at 0.05 m, planned for 0.265 m (the experiment's)": (0.05, 0.265),
@@ -65,11 +75,12 @@ WINDOWS = {  # name: (slow_clearance, slowest, keep_moving)
 DRIVER_RUNS = 8  # the teacher's and the window's runs a world (no teaching to pay for)
 
 
-GUARDS = {  # name: the veto's (horizon, margin)
-    "behind the veto, 1 s, 0.05 m (the experiment's)": (1.0, 0.05),
-    "behind the veto, 0.5 s, 0.05 m": (0.5, 0.05),
-    "behind the veto, 1.5 s, 0.05 m": (1.5, 0.05),
-    "behind the veto, 1 s, 0.1 m": (1.0, 0.1),
+GUARDS = {  # name: the veto's (horizon, margin, nearest)
+    "behind the veto, 1 s, 0.05 m, nearest passing arc (the experiment's)": (1.0, 0.05, True),
+    "behind the veto, 1 s, 0.05 m, stops when no primed action passes": (1.0, 0.05, False),
+    "behind the veto, 0.5 s, 0.05 m, nearest": (0.5, 0.05, True),
+    "behind the veto, 1.5 s, 0.05 m, nearest": (1.5, 0.05, True),
+    "behind the veto, 1 s, 0.1 m, nearest": (1.0, 0.1, True),
 }
 
 
@@ -86,17 +97,22 @@ def drive_tuning(driver: str, brain_path: str | None, runs: int = RUNS) -> dict:
 
 def taught(name: str, tmp: str) -> str:
     """The file of a brain taught on the tuning split's training worlds as ``name`` says."""
-    threshold, passes = BRAINS[name]
+    threshold, passes, stood = BRAINS[name]
     brain = presets.new_brain(threshold, reach=threshold)
-    barn.teach_on_worlds(brain, TEACH, passes=passes, seed=SEED)
+    barn.teach_on_worlds(brain, TEACH, passes=passes, seed=SEED, stood=stood)
     path = str(Path(tmp) / "brain.dav")
     brain.save(path)
     return path
 
 
-def learned(name: str) -> dict:
+def learned(name: str) -> dict[str, dict]:
+    """The brain taught as ``name`` says, alone and behind the experiment's veto."""
     with tempfile.TemporaryDirectory() as tmp:
-        return drive_tuning("learned", taught(name, tmp))
+        path = taught(name, tmp)
+        return {
+            f"{name}, alone": drive_tuning("learned", path),
+            f"{name}, behind the veto": drive_tuning("guarded", path),
+        }
 
 
 def guarded() -> dict[str, dict]:
@@ -104,9 +120,9 @@ def guarded() -> dict[str, dict]:
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
         path = taught(next(iter(BRAINS)), tmp)
-        for name, (horizon, margin) in GUARDS.items():
+        for name, (horizon, margin, nearest) in GUARDS.items():
             # this process's BARN veto, which barn.one_run drives
-            barn.BARN_GUARD = Guard(barn.JACKAL, horizon=horizon, margin=margin)
+            barn.BARN_GUARD = Guard(barn.JACKAL, horizon=horizon, margin=margin, nearest=nearest)
             out[name] = drive_tuning("guarded", path)
     return out
 
@@ -131,9 +147,10 @@ def teacher(name: str) -> dict:
 KINDS = {"brain": learned, "window": window, "teacher": teacher}
 
 
-def job(args) -> dict:
+def job(args) -> dict[str, dict]:
     kind, name = args
-    return KINDS[kind](name)
+    out = KINDS[kind](name)
+    return out if kind == "brain" else {name: out}
 
 
 def line(r: dict) -> str:
@@ -147,18 +164,22 @@ def main() -> None:
         rows = {name: line(r) for name, r in guarded().items()}
         report(rows, title, Path("results/bench/barn_tuning_guards.json"))
         return
+    brains = [("brain", n) for n in BRAINS]
     drivers = [("teacher", n) for n in TEACHERS] + [("window", n) for n in WINDOWS]
     if "--drivers" in sys.argv[1:]:
         jobs, out = drivers, "barn_tuning_drivers.json"
         title = f"BARN's tuning split: {worlds} worlds x {DRIVER_RUNS} runs"
+    elif "--brains" in sys.argv[1:]:
+        jobs, out = brains, "barn_tuning_brains.json"
     else:
-        jobs, out = [("brain", n) for n in BRAINS] + drivers, "barn_tuning.json"
+        jobs, out = brains + drivers, "barn_tuning.json"
     rows = {}
     # a fresh process a row: each row sets its own process's BARN drivers
     with Pool(2, maxtasksperchild=1) as pool:
-        for (_, name), r in zip(jobs, pool.imap(job, jobs), strict=True):
-            rows[name] = line(r)
-            print(name, rows[name], flush=True)
+        for results in pool.imap(job, jobs):
+            for name, r in results.items():
+                rows[name] = line(r)
+                print(name, rows[name], flush=True)
     report(rows, title, Path("results/bench") / out)
 
 

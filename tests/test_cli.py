@@ -206,6 +206,26 @@ def test_barn_robots_start_with_an_empty_map_and_learn_it_from_the_laser():
     assert planner.grid.occupied.any()
 
 
+def test_a_teaching_visit_ends_once_the_robot_has_stood_its_time():
+    from dav.experiments.barn import JACKAL, standing_for
+    from dav.nav.drive import Episode
+    from dav.world import load_world
+    from dav.world.sim import Simulator
+
+    run = Episode(Simulator(load_world("barn-000"), seed=0, robot=JACKAL), None)
+    enough, never = standing_for(run, 0.5), standing_for(run, None)
+    # at rest from the start: the fifth look at 10 Hz is 0.5 s of standing
+    assert [enough() for _ in range(5)] == [False] * 4 + [True]
+    run.cycle((0.5, 0.0))  # a move starts the count afresh
+    assert not enough()
+    looks = 1
+    while not enough():
+        run.cycle((0.0, 0.0))
+        looks += 1
+    assert 5 <= looks < 15  # braking from 0.5 m/s, then 0.5 s standing
+    assert not any(never() for _ in range(50))
+
+
 def test_teach_serves_then_saves_and_replay_rebuilds_the_brain(tmp_path):
     import socket
 

@@ -66,6 +66,34 @@ def test_inside_the_margin_it_may_leave_but_not_come_nearer():
     assert action[0] == 0.0 and action[1] <= 0.0  # a stop (turning in place sweeps into them)
 
 
+def dead_end(ahead: float):
+    """A corridor 0.07 m wider than Dav a side, closed ``ahead`` metres on."""
+    sides = [(x, s * 0.42) for x in np.linspace(0, ahead, 35) for s in (1, -1)]
+    return scan_of([(ahead, y) for y in np.linspace(-0.42, 0.42, 41)] + sides)
+
+
+def test_nearest_takes_the_only_arc_that_passes_where_the_stop_would_stand():
+    # From rest at 1 m/s^2, poses every 0.2 s: 0.25 m/s drives 0.24 m in 1 s, leaving 0.09 m
+    # to a wall 0.68 m ahead; 0.5 m/s is 0.01 m from it after 0.8 s (inside 0.05 m), faster
+    # nearer still. Any turn sweeps a corner (0.35 m on, 0.35 m aside) into a side 0.07 m
+    # off: at 0.26 rad in 1 s, the slowest turn of the fan, by 0.09 m. So of the fan only
+    # (0.25, 0) passes, whatever the brain wanted; the default guard stands, on another
+    # primed context's stand or for want of one.
+    ranges = dead_end(0.68)
+    for wanted in ([(1.0, 0.5), (0.0, 0.0)], [(0.5, -1.0)], [(0.25, 1.5)]):
+        action, vetoed = Guard(nearest=True).release(wanted, ranges, BEARINGS, MAX, (0, 0))
+        assert vetoed
+        np.testing.assert_array_equal(action, [0.25, 0.0])
+        action, _ = Guard().release(wanted, ranges, BEARINGS, MAX, (0, 0))
+        np.testing.assert_array_equal(action, [0.0, 0.0])
+    # 0.45 m ahead (0.1 m from the front) not even 0.25 m/s keeps 0.05 m: the stop is left.
+    action, vetoed = Guard(nearest=True).release(
+        [(1.0, 0.0)], dead_end(0.45), BEARINGS, MAX, (0, 0)
+    )
+    assert vetoed
+    np.testing.assert_array_equal(action, [0.0, 0.0])
+
+
 @pytest.mark.parametrize("bad", [{"horizon": 0.0}, {"margin": -0.1}, {"horizon": float("nan")}])
 def test_bad_settings_are_named(bad):
     name = next(iter(bad))

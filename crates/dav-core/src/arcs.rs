@@ -74,16 +74,21 @@ impl ArcCheck {
     /// command, are computed once. Along an arc a point is looked at again only when it could
     /// have come nearer than the least gap so far: a gap changes between two poses by at most
     /// the distance driven plus the turn times the footprint's circumradius, so each point's
-    /// last gap less the motion since is a lower bound on its gap now.
+    /// last gap less the motion since is a lower bound on its gap now. The points are sorted
+    /// by their start gap, so that a command looks only at the prefix that its whole motion
+    /// could bring within the cap (the rest of a scan never matters to a slow arc).
     pub fn clearances(&self, points: &[[f64; 2]], commands: &[[f64; 2]]) -> Vec<(f64, f64)> {
         if points.is_empty() {
             return vec![(self.horizon, f64::INFINITY); commands.len()];
         }
-        let first: Vec<f64> = points
+        let mut near: Vec<(f64, [f64; 2])> = points
             .iter()
-            .map(|p| self.point_gap(p, 0.0, 0.0, 0.0, 1.0))
+            .map(|p| (self.point_gap(p, 0.0, 0.0, 0.0, 1.0), *p))
             .collect();
-        let start_gap = first.iter().fold(self.cap, |a, &g| a.min(g));
+        near.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        let first: Vec<f64> = near.iter().map(|n| n.0).collect();
+        let sorted: Vec<[f64; 2]> = near.iter().map(|n| n.1).collect();
+        let start_gap = first[0].min(self.cap);
         let mut bound = Vec::with_capacity(points.len());
         commands
             .iter()
@@ -91,11 +96,42 @@ impl ArcCheck {
                 if start_gap <= 0.0 {
                     return (0.0, f64::INFINITY);
                 }
+                // No point whose start gap is the least gap plus the whole motion away is ever
+                // looked at along this arc (see `along`'s skip).
+                let within = start_gap + self.motion(command) + 1e-9;
+                let m = first.partition_point(|&g| g < within);
                 bound.clear();
-                bound.extend_from_slice(&first);
-                self.along(points, &mut bound, start_gap, command)
+                bound.extend_from_slice(&first[..m]);
+                self.along(&sorted[..m], &mut bound, start_gap, command)
             })
             .collect()
+    }
+
+    /// The speed of each step of a command from the start velocity under the limits.
+    fn speeds(&self, command: [f64; 2], k: usize) -> (f64, f64) {
+        let t = k as f64 * self.dt;
+        let (a, alpha) = (self.limits[0] * t, self.limits[1] * t);
+        let [v0, w0] = self.start;
+        (
+            v0 + (command[0] - v0).clamp(-a, a),
+            w0 + (command[1] - w0).clamp(-alpha, alpha),
+        )
+    }
+
+    /// The bound on how far the footprint's points move over the whole command: the distance
+    /// driven plus the turn times the circumradius.
+    fn motion(&self, command: [f64; 2]) -> f64 {
+        let radius = self.half_length.hypot(self.half_width);
+        (1..=self.steps())
+            .map(|k| {
+                let (vt, wt) = self.speeds(command, k);
+                (vt.abs() + wt.abs() * radius) * self.dt
+            })
+            .sum()
+    }
+
+    fn steps(&self) -> usize {
+        (self.horizon / self.dt).round() as usize
     }
 
     /// The poses after the start of one command, `bound` holding each point's gap at the
@@ -108,15 +144,11 @@ impl ArcCheck {
         command: [f64; 2],
     ) -> (f64, f64) {
         let radius = self.half_length.hypot(self.half_width);
-        let n = (self.horizon / self.dt).round() as usize;
-        let [v0, w0] = self.start;
         let (mut x, mut y, mut yaw, mut moved) = (0.0, 0.0, 0.0, 0.0);
         let mut least = start_gap;
-        for k in 1..=n {
+        for k in 1..=self.steps() {
             let t = k as f64 * self.dt;
-            let (a, alpha) = (self.limits[0] * t, self.limits[1] * t);
-            let vt = v0 + (command[0] - v0).clamp(-a, a);
-            let wt = w0 + (command[1] - w0).clamp(-alpha, alpha);
+            let (vt, wt) = self.speeds(command, k);
             yaw += wt * self.dt;
             let heading = yaw - 0.5 * wt * self.dt;
             x += vt * heading.cos() * self.dt;

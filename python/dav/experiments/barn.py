@@ -14,22 +14,26 @@ obstacle, no wall) and builds it from the laser as it goes, as move_base's costm
 plans for the centre of a robot of the body's inscribed radius and the teacher's creep margin
 (:data:`PLANNED_RADIUS`, ``GridPlanner(inflation=...)``).
 Four drivers follow that planner: the learned navigator, the same brain behind the motor
-gate's innate veto (``guarded``: :class:`~dav.nav.guard.Guard` with its defaults, fixed before
-any BARN run), the dynamic window baseline and the scripted teacher.
+gate's innate veto (``guarded``: :class:`~dav.nav.guard.Guard` at its horizon and margin, with
+the passing arc nearest to the brain's action when no primed action passes), the dynamic
+window baseline and the scripted teacher.
 
 The learned navigator is taught as the learning-based entries of the benchmark are, on the 250
 worlds outside the test subset (:data:`TRAINING_WORLDS`; ``--quick``: 12 of them, one pass): in
 each, in turn, the brain drives from the start towards the goal on the same laser-built plan
 while the teacher imposes its action whenever the brain's is unsafe or off the mark (thesis
 5.4's on-line teaching; in the learning literature, DAgger's states visited by the learner), a
-visit ending at the goal, at a collision or after 100 s. Its settings (the brain's attention
-threshold and reach, the passes over the worlds) were chosen by ``bench/barn_tuning.py``, on a
-brain taught on 225 of those worlds and driven on the other 25 (:data:`TUNING_WORLDS`).
+visit ending at the goal, at a collision, after 100 s or once the robot has stood for 2 s
+(:data:`STOOD`). Its settings (the brain's attention threshold and reach, the passes over the
+worlds, the standing that ends a visit, the veto's fallback) were chosen by
+``bench/barn_tuning.py``, on a brain taught on 225 of those worlds and driven on the other 25
+(:data:`TUNING_WORLDS`).
 """
 
 from __future__ import annotations
 
 import csv
+import math
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -72,7 +76,8 @@ BARN_DWA = DynamicWindow(
 # The planner plans for the centre of a body that keeps the teacher's creep margin: a plan
 # through a gap only the bare body fits leaves the teacher circling at its mouth.
 PLANNED_RADIUS = JACKAL.footprint.width / 2 + BARN_TEACHER.creep_margin
-BARN_GUARD = Guard(JACKAL)  # the innate veto of the guarded driver, at its defaults
+BARN_GUARD = Guard(JACKAL, nearest=True)  # the innate veto; when no primed action passes,
+# the passing arc nearest to the brain's (bench/barn_tuning.py --guards)
 
 
 def barn_world(index: int, folder: Path | None):
@@ -93,14 +98,39 @@ TRAINING_WORLDS = [w for w in range(300) if w % 6]  # the 250 others, to teach o
 TUNING_WORLDS = list(range(1, 300, 12))  # 25 training worlds held out while choosing settings
 TEACHING_PASSES = 2  # over the training worlds (bench/barn_tuning.py)
 SECONDS = 100.0  # the benchmark's time limit, and a teaching visit's
+# A teaching visit also ends once the robot has stood this long (s): boxed in, the teacher
+# has nothing to teach but standing, and a visit's worth of stands at one place teaches the
+# brain that standing is what one does with nothing moving (bench/barn_tuning.py).
+STOOD = 2.0
+
+
+def standing_for(run: Episode, seconds: float | None):
+    """``enough()`` for :func:`visit_scene`: whether the robot has stood still (no speed, no
+    turn) for the last ``seconds``; never with None."""
+    cycles, still = math.inf if seconds is None else round(seconds / run.dt), [0]
+
+    def enough() -> bool:
+        v, _, w = run.result.velocity
+        still[0] = still[0] + 1 if abs(v) < 0.01 and abs(w) < 0.01 else 0
+        return still[0] >= cycles
+
+    return enough
 
 
 def teach_on_worlds(
-    brain: Brain, worlds, *, passes: int, seed: int, folder: Path | None = None, on_world=None
+    brain: Brain,
+    worlds,
+    *,
+    passes: int,
+    seed: int,
+    folder: Path | None = None,
+    on_world=None,
+    stood: float | None = STOOD,
 ) -> Brain:
     """Teaches ``brain`` on each of ``worlds`` in turn, ``passes`` times over (see the module
-    docstring); the simulators' seeds are drawn from ``seed``. ``on_world()`` is called after
-    each visit (progress)."""
+    docstring); the simulators' seeds are drawn from ``seed``. A visit ends early once the
+    robot has stood for ``stood`` seconds (None: never). ``on_world()`` is called after each
+    visit (progress)."""
     for p in range(passes):
         for w in worlds:
             world = barn_world(w, folder)
@@ -114,7 +144,7 @@ def teach_on_worlds(
                 scope=5.0,
                 teacher=BARN_TEACHER,
             )
-            visit_scene(run, int(SECONDS / run.dt))
+            visit_scene(run, int(SECONDS / run.dt), standing_for(run, stood))
             if on_world is not None:
                 on_world()
     return brain

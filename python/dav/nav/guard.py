@@ -8,8 +8,10 @@ for ``horizon`` seconds (the teacher's check, ``dav_core::arcs``) must keep ``ma
 every laser hit, or at least come no nearer to any than it is now, so that the robot can
 still leave a person who stopped beside it. An action that fails is replaced by the first
 that passes among the actions of the brain's other primed contexts, nearest first, then the
-same actions' turns on the spot; when none passes the robot stops. The brain learns nothing
-from the veto: what it was taught stays as taught.
+same actions' turns on the spot; when none passes the robot stops, or, with ``nearest``, takes
+the passing arc of a fan of speeds and turns nearest to the brain's action (a shield's nearest
+safe action; the other contexts' stands are then passed over too, the stop coming last). The
+brain learns nothing from the veto: what it was taught stays as taught.
 """
 
 from __future__ import annotations
@@ -30,12 +32,21 @@ class Guard:
     robot: RobotSpec = field(default_factory=RobotSpec.dav)
     horizon: float = 1.0  # seconds a released arc must stay clear
     margin: float = 0.05  # metres it must keep from every hit (or come no nearer than now)
+    # When no primed action passes: the passing arc of the fan nearest to the brain's action
+    # (speeds in steps of 0.25 m/s, 13 turns, no stop), instead of a stop, which on a plan through
+    # clutter stands where a slower or straighter arc would go on (bench/barn_tuning.py).
+    nearest: bool = False
 
     def __post_init__(self) -> None:
         for name in ("horizon", "margin"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0) or (name == "horizon" and value == 0):
                 raise ValueError(f"Guard.{name} must be a positive number, got {value}")
+        lim = self.robot.limits
+        v = np.linspace(0.0, lim.v_max, max(2, math.ceil(lim.v_max / 0.25 - 1e-9) + 1))
+        w = np.linspace(-lim.omega_max, lim.omega_max, 13)
+        fan = np.column_stack([a.ravel() for a in np.meshgrid(v, w)])
+        self._fan = fan[fan.any(1)]  # the stop is the last resort, not a candidate
 
     def release(
         self, actions, ranges: np.ndarray, bearings: np.ndarray, max_range: float, velocity
@@ -47,14 +58,27 @@ class Guard:
         if not len(wanted):
             raise ValueError("the guard needs at least one action to release")
         turns = np.column_stack([np.zeros(len(wanted)), wanted[:, 1]])
-        candidates = np.vstack([wanted, turns])
         pts = scan_points(ranges, bearings, max_range)
         cap = self.margin + 1e-3  # nothing farther matters to the test below
         least = least_to_keep(pts, self.robot, self.margin, cap)
-        free, clear = robot_arc_clearance(
-            pts, candidates[:, 0], candidates[:, 1], self.robot, self.horizon, velocity, cap
-        )
-        safe = np.flatnonzero((free >= self.horizon) & (clear >= least))
+
+        def passing(candidates):
+            free, clear = robot_arc_clearance(
+                pts, candidates[:, 0], candidates[:, 1], self.robot, self.horizon, velocity, cap
+            )
+            return np.flatnonzero((free >= self.horizon) & (clear >= least))
+
+        candidates = np.vstack([wanted, turns])
+        if self.nearest:  # the stop is the last resort: no other context's stand is released
+            candidates = candidates[np.r_[True, candidates[1:].any(1)]]
+        safe = passing(candidates)
         if len(safe) and safe[0] == 0:
             return wanted[0], False
-        return (candidates[safe[0]] if len(safe) else np.zeros(2)), True
+        if len(safe) or not self.nearest:
+            return (candidates[safe[0]] if len(safe) else np.zeros(2)), True
+        safe = passing(self._fan)
+        if not len(safe):
+            return np.zeros(2), True
+        lim = self.robot.limits
+        off = np.abs(self._fan[safe] - wanted[0]) / (lim.v_max, lim.omega_max)
+        return self._fan[safe[np.argmin(off.sum(1))]], True
