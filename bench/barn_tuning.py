@@ -7,7 +7,7 @@ veto; the teacher's creep margin with the planner's radius, and the dynamic wind
 and whether it may stand, are chosen on the same 25 worlds, 8 runs each. None sees a world of
 the test subset (0, 6, ..., 294), which the experiment reports. Rows: the learned navigator
 with each choice undone (teaching visits that run on while the robot stands, or end after 1 or
-4 s of it; one pass over the worlds, or three; the brain's attention threshold and reach at
+2 s of it; one pass over the worlds, or three; the brain's attention threshold and reach at
 3 m instead of T = 2 m), the teacher under six creep margins and radii, the window under seven
 rules. Reports success, collision and the 2 OT score. About 40 minutes on two cores;
 ``--brains`` runs only the navigator's rows (about 25 minutes), ``--drivers`` only the
@@ -16,7 +16,7 @@ as the experiment teaches, driven behind the veto as the experiment drives it (t
 nearest to the brain's when no primed action passes) and with each choice undone (a stop
 instead, other horizons and margins; about 8 minutes, one core).
 
-    python bench/barn_tuning.py [--brains | --drivers | --guards]
+    python bench/barn_tuning.py [--brains | --drivers | --guards] [--seed 100]
 """
 
 from __future__ import annotations
@@ -41,16 +41,17 @@ from dav.nav.guard import Guard  # noqa: E402
 
 TEACH = [w for w in barn.TRAINING_WORLDS if w not in barn.TUNING_WORLDS]
 RUNS = 2
-SEED = 100  # the teaching seed; the experiment teaches with seeds 0, 1, ...
+# the teaching seed (--seed N: another); the experiment teaches with seeds 0, 1, ...
+SEED = int(sys.argv[sys.argv.index("--seed") + 1]) if "--seed" in sys.argv else 100
 BRAINS = {  # name: (attention threshold = reach, passes, seconds standing that end a visit)
-    "as the experiment teaches (T 2 m, 2 passes, a visit ends after 2 s standing)": (
+    "as the experiment teaches (T 2 m, 2 passes, a visit ends after 4 s standing)": (
         presets.THRESHOLD,
         barn.TEACHING_PASSES,
         barn.STOOD,
     ),
     "visits run on while the robot stands": (presets.THRESHOLD, barn.TEACHING_PASSES, None),
     "a visit ends after 1 s standing": (presets.THRESHOLD, barn.TEACHING_PASSES, 1.0),
-    "a visit ends after 4 s standing": (presets.THRESHOLD, barn.TEACHING_PASSES, 4.0),
+    "a visit ends after 2 s standing": (presets.THRESHOLD, barn.TEACHING_PASSES, 2.0),
     "one pass": (presets.THRESHOLD, 1, barn.STOOD),
     "three passes": (presets.THRESHOLD, 3, barn.STOOD),
     "T and reach 3 m": (3.0, barn.TEACHING_PASSES, barn.STOOD),
@@ -160,9 +161,10 @@ def line(r: dict) -> str:
 def main() -> None:
     worlds = len(barn.TUNING_WORLDS)
     title = f"BARN's tuning split: {worlds} worlds x {RUNS} runs, taught on {len(TEACH)}"
+    title += f" (seed {SEED})"
     if "--guards" in sys.argv[1:]:
         rows = {name: line(r) for name, r in guarded().items()}
-        report(rows, title, Path("results/bench/barn_tuning_guards.json"))
+        report(rows, title, Path(f"results/bench/barn_tuning_guards-{SEED}.json"))
         return
     brains = [("brain", n) for n in BRAINS]
     drivers = [("teacher", n) for n in TEACHERS] + [("window", n) for n in WINDOWS]
@@ -180,7 +182,7 @@ def main() -> None:
             for name, r in results.items():
                 rows[name] = line(r)
                 print(name, rows[name], flush=True)
-    report(rows, title, Path("results/bench") / out)
+    report(rows, title, Path("results/bench") / out.replace(".json", f"-{SEED}.json"))
 
 
 if __name__ == "__main__":

@@ -23,7 +23,7 @@ worlds outside the test subset (:data:`TRAINING_WORLDS`; ``--quick``: 12 of them
 each, in turn, the brain drives from the start towards the goal on the same laser-built plan
 while the teacher imposes its action whenever the brain's is unsafe or off the mark (thesis
 5.4's on-line teaching; in the learning literature, DAgger's states visited by the learner), a
-visit ending at the goal, at a collision, after 100 s or once the robot has stood for 2 s
+visit ending at the goal, at a collision, after 100 s or once the robot has stood for 4 s
 (:data:`STOOD`). Its settings (the brain's attention threshold and reach, the passes over the
 worlds, the standing that ends a visit, the veto's fallback) were chosen by
 ``bench/barn_tuning.py``, on a brain taught on 225 of those worlds and driven on the other 25
@@ -101,7 +101,7 @@ SECONDS = 100.0  # the benchmark's time limit, and a teaching visit's
 # A teaching visit also ends once the robot has stood this long (s): boxed in, the teacher
 # has nothing to teach but standing, and a visit's worth of stands at one place teaches the
 # brain that standing is what one does with nothing moving (bench/barn_tuning.py).
-STOOD = 2.0
+STOOD = 4.0
 
 
 def standing_for(run: Episode, seconds: float | None):
@@ -125,12 +125,13 @@ def teach_on_worlds(
     seed: int,
     folder: Path | None = None,
     on_world=None,
+    on_lesson=None,
     stood: float | None = STOOD,
 ) -> Brain:
     """Teaches ``brain`` on each of ``worlds`` in turn, ``passes`` times over (see the module
     docstring); the simulators' seeds are drawn from ``seed``. A visit ends early once the
     robot has stood for ``stood`` seconds (None: never). ``on_world()`` is called after each
-    visit (progress)."""
+    visit (progress), ``on_lesson`` with each lesson (:class:`~dav.nav.drive.Episode`'s)."""
     for p in range(passes):
         for w in worlds:
             world = barn_world(w, folder)
@@ -143,6 +144,7 @@ def teach_on_worlds(
                 planner=laser_planner(world),
                 scope=5.0,
                 teacher=BARN_TEACHER,
+                on_lesson=on_lesson,
             )
             visit_scene(run, int(SECONDS / run.dt), standing_for(run, stood))
             if on_world is not None:
@@ -210,6 +212,7 @@ def run(ctx: Context) -> Report:
             f"teaching on {len(teaching)} training worlds, {passes} passes",
             total=len(teaching) * passes,
         )
+        stands = []  # the teacher's stands among the lessons
         brain = teach_on_worlds(
             presets.goal_brain(),
             teaching,
@@ -217,6 +220,7 @@ def run(ctx: Context) -> Report:
             seed=ctx.seed,
             folder=ctx.worlds,
             on_world=lambda: bar.advance(task),
+            on_lesson=lambda scan, velocity, heading, action: stands.append(not action.any()),
         )
         brain_path = ctx.out / "brain-barn.dav"
         brain.save(brain_path)
@@ -247,6 +251,7 @@ def run(ctx: Context) -> Report:
             metrics[f"{driver}_wall_seconds"] = time.perf_counter() - clock
     metrics["worlds"], metrics["runs_per_world"] = len(worlds), runs
     metrics["taught_worlds"], metrics["taught_samples"] = len(teaching), brain.samples
+    metrics["taught_stands"] = float(np.mean(stands))
     write_per_world(ctx.out / "per-world.csv", rows)
     notes = {
         f"dwa_{k}": f"published DWA (move_base, Gazebo): {v}" for k, v in PUBLISHED_DWA.items()
