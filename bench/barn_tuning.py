@@ -14,9 +14,10 @@ rules. Reports success, collision and the 2 OT score. About 40 minutes on two co
 teacher's and the window's (about 8 minutes). With ``--guards`` it runs only the brain taught
 as the experiment teaches, driven behind the veto as the experiment drives it (the passing arc
 nearest to the brain's when no primed action passes) and with each choice undone (a stop
-instead, other horizons and margins; about 8 minutes, one core).
+instead, other horizons and margins; about 8 minutes, one core). ``--seed N`` teaches with
+seed N instead of 100; ``--rows a,b`` runs only the rows whose names hold ``a`` or ``b``.
 
-    python bench/barn_tuning.py [--brains | --drivers | --guards] [--seed 100]
+    python bench/barn_tuning.py [--brains | --drivers | --guards] [--seed 100] [--rows a,b]
 """
 
 from __future__ import annotations
@@ -175,6 +176,10 @@ def main() -> None:
         jobs, out = brains, "barn_tuning_brains.json"
     else:
         jobs, out = brains + drivers, "barn_tuning.json"
+    if "--rows" in sys.argv:  # only the rows whose names hold one of these comma-separated words
+        words = sys.argv[sys.argv.index("--rows") + 1].split(",")
+        jobs = [(kind, name) for kind, name in jobs if any(w in name for w in words)]
+        out = out.replace(".json", "-rows.json")
     rows = {}
     # a fresh process a row: each row sets its own process's BARN drivers
     with Pool(2, maxtasksperchild=1) as pool:

@@ -37,6 +37,15 @@ def arc_command(
     return v, omega
 
 
+def arc_fan(v_max: float, omega_max: float, speed_step: float = 0.25, turns: int = 13):
+    """(v, omega) of every command a careful driver considers: the speeds from 0 to ``v_max``
+    in steps of at most ``speed_step`` (a faster body gets more of them, not coarser ones),
+    each with ``turns`` turn rates over [-omega_max, omega_max]."""
+    v = np.linspace(0.0, v_max, max(2, math.ceil(v_max / speed_step - 1e-9) + 1))
+    w = np.linspace(-omega_max, omega_max, turns)
+    return tuple(a.ravel() for a in np.meshgrid(v, w))
+
+
 def scan_points(ranges: np.ndarray, bearings: np.ndarray, max_range: float) -> np.ndarray:
     """Laser hits as (n, 2) points in the robot frame."""
     hit = ranges < max_range

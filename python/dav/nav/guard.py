@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from dav.nav.arcs import least_to_keep, robot_arc_clearance, scan_points
+from dav.nav.arcs import arc_fan, least_to_keep, robot_arc_clearance, scan_points
 from dav.world.robot import RobotSpec
 
 
@@ -42,10 +42,7 @@ class Guard:
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0) or (name == "horizon" and value == 0):
                 raise ValueError(f"Guard.{name} must be a positive number, got {value}")
-        lim = self.robot.limits
-        v = np.linspace(0.0, lim.v_max, max(2, math.ceil(lim.v_max / 0.25 - 1e-9) + 1))
-        w = np.linspace(-lim.omega_max, lim.omega_max, 13)
-        fan = np.column_stack([a.ravel() for a in np.meshgrid(v, w)])
+        fan = np.column_stack(arc_fan(self.robot.limits.v_max, self.robot.limits.omega_max))
         self._fan = fan[fan.any(1)]  # the stop is the last resort, not a candidate
 
     def release(

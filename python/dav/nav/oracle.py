@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dav.geometry import wrap
-from dav.nav.arcs import clutter_speed, robot_arc_clearance, scan_points
+from dav.nav.arcs import arc_fan, clutter_speed, robot_arc_clearance, scan_points
 from dav.world.robot import RobotSpec
 
 CLEARANCE_CAP = 1.0  # m: the oracle's scores stop caring about clearance beyond this
@@ -55,9 +55,7 @@ class Oracle:
     def __post_init__(self) -> None:
         if not (math.isfinite(self.speed_step) and self.speed_step > 0):
             raise ValueError(f"speed_step must be a positive speed, got {self.speed_step}")
-        v = np.linspace(0.0, self.v_max, max(2, math.ceil(self.v_max / self.speed_step - 1e-9) + 1))
-        w = np.linspace(-self.omega_max, self.omega_max, 13)
-        self._v, self._w = (a.ravel() for a in np.meshgrid(v, w))
+        self._v, self._w = arc_fan(self.v_max, self.omega_max, self.speed_step)
 
     def _clearance(self, pts, v, w, velocity):
         """Free time and clearance of arcs, the clearance capped at CLEARANCE_CAP (all the
