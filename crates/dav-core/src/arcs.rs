@@ -75,8 +75,9 @@ impl ArcCheck {
     /// have come nearer than the least gap so far: a gap changes between two poses by at most
     /// the distance driven plus the turn times the footprint's circumradius, so each point's
     /// last gap less the motion since is a lower bound on its gap now. The points are sorted
-    /// by their start gap, so that a command looks only at the prefix that its whole motion
-    /// could bring within the cap (the rest of a scan never matters to a slow arc).
+    /// by their start gap, so that a command looks only at the prefix whose gaps its whole
+    /// motion could close to the least start gap (the rest of a scan never matters to a slow
+    /// arc).
     pub fn clearances(&self, points: &[[f64; 2]], commands: &[[f64; 2]]) -> Vec<(f64, f64)> {
         if points.is_empty() {
             return vec![(self.horizon, f64::INFINITY); commands.len()];
