@@ -27,7 +27,7 @@ import os
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
 
-import sys  # noqa: E402
+import argparse  # noqa: E402
 import tempfile  # noqa: E402
 from dataclasses import replace  # noqa: E402
 from multiprocessing import Pool  # noqa: E402
@@ -42,8 +42,7 @@ from dav.nav.guard import Guard  # noqa: E402
 
 TEACH = [w for w in barn.TRAINING_WORLDS if w not in barn.TUNING_WORLDS]
 RUNS = 2
-# the teaching seed (--seed N: another); the experiment teaches with seeds 0, 1, ...
-SEED = int(sys.argv[sys.argv.index("--seed") + 1]) if "--seed" in sys.argv else 100
+SEED = 100  # the teaching seed (--seed N: another); the experiment teaches with seeds 0, 1, ...
 BRAINS = {  # name: (attention threshold = reach, passes, seconds standing that end a visit)
     "as the experiment teaches (T 2 m, 2 passes, a visit ends after 4 s standing)": (
         presets.THRESHOLD,
@@ -159,26 +158,38 @@ def line(r: dict) -> str:
     return f"success {r['success']:.2f}, collision {r['collision']:.2f}, score {r['score']:.3f}"
 
 
+def options() -> argparse.Namespace:
+    parser = argparse.ArgumentParser(description="BARN's tuning split (see the module docstring)")
+    which = parser.add_mutually_exclusive_group()
+    for flag in ("--brains", "--drivers", "--guards"):
+        which.add_argument(flag, action="store_true")
+    parser.add_argument("--seed", type=int, default=SEED, help="the teaching seed")
+    parser.add_argument("--rows", type=lambda s: s.split(","), help="words a row's name holds")
+    return parser.parse_args()
+
+
 def main() -> None:
+    global SEED  # the rows read it, in this process and in the ones the pool forks from it
+    args = options()
+    SEED = args.seed
     worlds = len(barn.TUNING_WORLDS)
     title = f"BARN's tuning split: {worlds} worlds x {RUNS} runs, taught on {len(TEACH)}"
     title += f" (seed {SEED})"
-    if "--guards" in sys.argv[1:]:
+    if args.guards:
         rows = {name: line(r) for name, r in guarded().items()}
         report(rows, title, Path(f"results/bench/barn_tuning_guards-{SEED}.json"))
         return
     brains = [("brain", n) for n in BRAINS]
     drivers = [("teacher", n) for n in TEACHERS] + [("window", n) for n in WINDOWS]
-    if "--drivers" in sys.argv[1:]:
+    if args.drivers:
         jobs, out = drivers, "barn_tuning_drivers.json"
         title = f"BARN's tuning split: {worlds} worlds x {DRIVER_RUNS} runs"
-    elif "--brains" in sys.argv[1:]:
+    elif args.brains:
         jobs, out = brains, "barn_tuning_brains.json"
     else:
         jobs, out = brains + drivers, "barn_tuning.json"
-    if "--rows" in sys.argv:  # only the rows whose names hold one of these comma-separated words
-        words = sys.argv[sys.argv.index("--rows") + 1].split(",")
-        jobs = [(kind, name) for kind, name in jobs if any(w in name for w in words)]
+    if args.rows:  # only the rows whose names hold one of the words
+        jobs = [(kind, name) for kind, name in jobs if any(w in name for w in args.rows)]
         out = out.replace(".json", "-rows.json")
     rows = {}
     # a fresh process a row: each row sets its own process's BARN drivers

@@ -107,12 +107,13 @@ STOOD = 4.0
 def standing_for(run: Episode, seconds: float | None):
     """``enough()`` for :func:`visit_scene`: whether the robot has stood still (no speed, no
     turn) for the last ``seconds``; never with None."""
-    cycles, still = math.inf if seconds is None else round(seconds / run.dt), [0]
+    cycles, still = math.inf if seconds is None else round(seconds / run.dt), 0
 
     def enough() -> bool:
+        nonlocal still
         v, _, w = run.result.velocity
-        still[0] = still[0] + 1 if abs(v) < 0.01 and abs(w) < 0.01 else 0
-        return still[0] >= cycles
+        still = still + 1 if abs(v) < 0.01 and abs(w) < 0.01 else 0
+        return still >= cycles
 
     return enough
 
