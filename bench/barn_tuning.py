@@ -6,11 +6,12 @@ driven on the 25 tuning worlds (1, 13, ..., 289), 2 runs each, alone and behind 
 veto; the teacher's creep margin with the planner's radius, and the dynamic window's speed rule
 and whether it may stand, are chosen on the same 25 worlds, 8 runs each. None sees a world of
 the test subset (0, 6, ..., 294), which the experiment reports. Rows: the learned navigator
-with each choice undone (teaching visits that run on while the robot stands, or end after 1 or
-2 s of it; one pass over the worlds, or three; the brain's attention threshold and reach at
-3 m instead of T = 2 m), the teacher under six creep margins and radii, the window under seven
-rules. Reports success, collision and the 2 OT score. About 40 minutes on two cores;
-``--brains`` runs only the navigator's rows (about 25 minutes), ``--drivers`` only the
+with each choice undone (the teacher's stands learned as its other actions are; teaching
+visits that run on while the robot stands, or end after 1 or 2 s of it; one pass over the
+worlds, or three; the brain's attention threshold and reach at 3 m instead of T = 2 m), the
+teacher under six creep margins and radii, the window under seven rules. Reports success,
+collision and the 2 OT score. About 45 minutes on two cores; ``--brains`` runs only the
+navigator's rows (about 30 minutes), ``--drivers`` only the
 teacher's and the window's (about 8 minutes). With ``--guards`` it runs only the brain taught
 as the experiment teaches, driven behind the veto as the experiment drives it (the passing arc
 nearest to the brain's when no primed action passes) and with each choice undone (a stop
@@ -43,18 +44,42 @@ from dav.nav.guard import Guard  # noqa: E402
 TEACH = [w for w in barn.TRAINING_WORLDS if w not in barn.TUNING_WORLDS]
 RUNS = 2
 SEED = 100  # the teaching seed (--seed N: another); the experiment teaches with seeds 0, 1, ...
-BRAINS = {  # name: (attention threshold = reach, passes, seconds standing that end a visit)
-    "as the experiment teaches (T 2 m, 2 passes, a visit ends after 4 s standing)": (
+BRAINS = {  # name: (attention threshold = reach, passes, seconds standing that end a visit,
+    # whether the teacher's stands are learned)
+    "as the experiment teaches (T 2 m, 2 passes, a visit ends after 4 s standing, "
+    "stands held not learned)": (
         presets.THRESHOLD,
         barn.TEACHING_PASSES,
         barn.STOOD,
+        barn.LEARNS_STANDS,
     ),
-    "visits run on while the robot stands": (presets.THRESHOLD, barn.TEACHING_PASSES, None),
-    "a visit ends after 1 s standing": (presets.THRESHOLD, barn.TEACHING_PASSES, 1.0),
-    "a visit ends after 2 s standing": (presets.THRESHOLD, barn.TEACHING_PASSES, 2.0),
-    "one pass": (presets.THRESHOLD, 1, barn.STOOD),
-    "three passes": (presets.THRESHOLD, 3, barn.STOOD),
-    "T and reach 3 m": (3.0, barn.TEACHING_PASSES, barn.STOOD),
+    "the teacher's stands learned too": (
+        presets.THRESHOLD,
+        barn.TEACHING_PASSES,
+        barn.STOOD,
+        True,
+    ),
+    "visits run on while the robot stands": (
+        presets.THRESHOLD,
+        barn.TEACHING_PASSES,
+        None,
+        barn.LEARNS_STANDS,
+    ),
+    "a visit ends after 1 s standing": (
+        presets.THRESHOLD,
+        barn.TEACHING_PASSES,
+        1.0,
+        barn.LEARNS_STANDS,
+    ),
+    "a visit ends after 2 s standing": (
+        presets.THRESHOLD,
+        barn.TEACHING_PASSES,
+        2.0,
+        barn.LEARNS_STANDS,
+    ),
+    "one pass": (presets.THRESHOLD, 1, barn.STOOD, barn.LEARNS_STANDS),
+    "three passes": (presets.THRESHOLD, 3, barn.STOOD, barn.LEARNS_STANDS),
+    "T and reach 3 m": (3.0, barn.TEACHING_PASSES, barn.STOOD, barn.LEARNS_STANDS),
 }
 TEACHERS = {  # name: (creep_margin, the planner's radius)
     "teacher creeping at 0.05 m, planned for 0.265 m (the experiment's)": (0.05, 0.265),
@@ -98,9 +123,11 @@ def drive_tuning(driver: str, brain_path: str | None, runs: int = RUNS) -> dict:
 
 def taught(name: str, tmp: str) -> str:
     """The file of a brain taught on the tuning split's training worlds as ``name`` says."""
-    threshold, passes, stood = BRAINS[name]
+    threshold, passes, stood, learns_stands = BRAINS[name]
     brain = presets.new_brain(threshold, reach=threshold)
-    barn.teach_on_worlds(brain, TEACH, passes=passes, seed=SEED, stood=stood)
+    barn.teach_on_worlds(
+        brain, TEACH, passes=passes, seed=SEED, stood=stood, learns_stands=learns_stands
+    )
     path = str(Path(tmp) / "brain.dav")
     brain.save(path)
     return path

@@ -187,6 +187,8 @@ def test_experiment_barn_quick(tmp_path):
     assert m["oracle_collision"] == 0 and m["oracle_success"] >= 0.6
     assert m["guarded_collision"] == 0 and m["guarded_success"] >= m["learned_success"]
     assert m["teaching_wall_seconds"] > 0 and m["guarded_wall_seconds"] > 0
+    # Boxed in now and then, the teacher held the robot; nearly all it imposed was driving.
+    assert 0 < m["held_stands"] < 0.1
 
 
 def test_barn_robots_start_with_an_empty_map_and_learn_it_from_the_laser():

@@ -195,3 +195,38 @@ def test_the_brain_is_a_type_3_system_of_the_architectures_parts():
     assert brain.mind.parts == PARTS[3]  # R (the tree), V, T (attention), M (the release gate)
     assert brain.mind.reality is brain.tree and brain.mind.values is brain.values
     assert Brain(attention=None).mind.parts == PARTS[3] - {"T"}  # the raw scan: no selection
+
+
+CLOSET = """\
+name: closet
+size: [3.0, 3.0]
+walls: [[[1.0, 1.0], [2.0, 1.0], [2.0, 2.0], [1.0, 2.0], [1.0, 1.0]]]
+start: [1.5, 1.5, 0.0]
+"""
+
+
+def test_a_teacher_s_stand_held_not_learned_is_still_executed():
+    # A closet 1 m square round a 0.7 m body: the teacher turns where it can and stands
+    # where it cannot; held, its stands move the robot as taught ones do.
+    from dav.nav.drive import Episode
+    from dav.nav.oracle import Oracle
+
+    runs, lessons = {}, {}
+    for learns in (True, False):
+        learned = lessons[learns] = []
+        run = runs[learns] = Episode(
+            Simulator(parse_world(CLOSET), seed=0),
+            Brain(),
+            goal=(2.8, 2.8),
+            teacher=Oracle(),
+            learns_stands=learns,
+            on_lesson=lambda scan, velocity, heading, action, out=learned: out.append(action),
+        )
+        for _ in range(20):
+            assert run.cycle().source == "teacher"
+    stands = sum(not a.any() for a in lessons[True])
+    assert stands > 0 and runs[True].held == 0 and runs[True].brain.samples == 20
+    assert not any(not a.any() for a in lessons[False])
+    assert runs[False].held == stands and runs[False].imposed == 20 - stands
+    assert runs[False].brain.samples == 20 - stands
+    np.testing.assert_array_equal(np.array(runs[True].poses), np.array(runs[False].poses))

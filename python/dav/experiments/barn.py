@@ -24,8 +24,9 @@ each, in turn, the brain drives from the start towards the goal on the same lase
 while the teacher imposes its action whenever the brain's is unsafe or off the mark (thesis
 5.4's on-line teaching; in the learning literature, DAgger's states visited by the learner), a
 visit ending at the goal, at a collision, after 100 s or once the robot has stood for 4 s
-(:data:`STOOD`). Its settings (the brain's attention threshold and reach, the passes over the
-worlds, the standing that ends a visit, the veto's fallback) were chosen by
+(:data:`STOOD`). The teacher's stands are executed but not learned (:data:`LEARNS_STANDS`).
+Its settings (the brain's attention threshold and reach, the passes over the worlds, the
+standing that ends a visit, whether stands are learned, the veto's fallback) were chosen by
 ``bench/barn_tuning.py``, on a brain taught on 225 of those worlds and driven on the other 25
 (:data:`TUNING_WORLDS`).
 """
@@ -102,6 +103,9 @@ SECONDS = 100.0  # the benchmark's time limit, and a teaching visit's
 # has nothing to teach but standing, and a visit's worth of stands at one place teaches the
 # brain that standing is what one does with nothing moving (bench/barn_tuning.py).
 STOOD = 4.0
+# The teacher's stands are held, not taught: where the teacher stands the robot is boxed in,
+# and a brain that learned it stands wherever it comes to rest (bench/barn_tuning.py).
+LEARNS_STANDS = False
 
 
 def standing_for(run: Episode, seconds: float | None):
@@ -125,14 +129,15 @@ def teach_on_worlds(
     passes: int,
     seed: int,
     folder: Path | None = None,
-    on_world=None,
-    on_lesson=None,
+    on_visit=None,
     stood: float | None = STOOD,
+    learns_stands: bool = LEARNS_STANDS,
 ) -> Brain:
     """Teaches ``brain`` on each of ``worlds`` in turn, ``passes`` times over (see the module
     docstring); the simulators' seeds are drawn from ``seed``. A visit ends early once the
-    robot has stood for ``stood`` seconds (None: never). ``on_world()`` is called after each
-    visit (progress), ``on_lesson`` with each lesson (:class:`~dav.nav.drive.Episode`'s)."""
+    robot has stood for ``stood`` seconds (None: never); the teacher's stands are learned only
+    with ``learns_stands``. ``on_visit(episode)`` is called after each visit (progress, and
+    the :class:`~dav.nav.drive.Episode`'s counts)."""
     for p in range(passes):
         for w in worlds:
             world = barn_world(w, folder)
@@ -145,11 +150,11 @@ def teach_on_worlds(
                 planner=laser_planner(world),
                 scope=5.0,
                 teacher=BARN_TEACHER,
-                on_lesson=on_lesson,
+                learns_stands=learns_stands,
             )
             visit_scene(run, int(SECONDS / run.dt), standing_for(run, stood))
-            if on_world is not None:
-                on_world()
+            if on_visit is not None:
+                on_visit(run)
     return brain
 
 
@@ -213,15 +218,20 @@ def run(ctx: Context) -> Report:
             f"teaching on {len(teaching)} training worlds, {passes} passes",
             total=len(teaching) * passes,
         )
-        stands = []  # the teacher's stands among the lessons
+        held = imposed = 0  # the teacher's stands, held not taught; its lessons
+
+        def visited(run: Episode) -> None:
+            nonlocal held, imposed
+            held, imposed = held + run.held, imposed + run.imposed
+            bar.advance(task)
+
         brain = teach_on_worlds(
             presets.goal_brain(),
             teaching,
             passes=passes,
             seed=ctx.seed,
             folder=ctx.worlds,
-            on_world=lambda: bar.advance(task),
-            on_lesson=lambda scan, velocity, heading, action: stands.append(not action.any()),
+            on_visit=visited,
         )
         brain_path = ctx.out / "brain-barn.dav"
         brain.save(brain_path)
@@ -252,7 +262,7 @@ def run(ctx: Context) -> Report:
             metrics[f"{driver}_wall_seconds"] = time.perf_counter() - clock
     metrics["worlds"], metrics["runs_per_world"] = len(worlds), runs
     metrics["taught_worlds"], metrics["taught_samples"] = len(teaching), brain.samples
-    metrics["taught_stands"] = float(np.mean(stands))
+    metrics["held_stands"] = held / max(held + imposed, 1)  # of the teacher's interventions
     write_per_world(ctx.out / "per-world.csv", rows)
     notes = {
         f"dwa_{k}": f"published DWA (move_base, Gazebo): {v}" for k, v in PUBLISHED_DWA.items()

@@ -86,6 +86,9 @@ class Episode:
 
     ``on_lesson(scan, velocity, heading, action)`` is called with every lesson (an imposed or
     a taught action) after the brain has learned it, so that other brains learn the same.
+    With ``learns_stands`` false a teacher's stand is executed but not learned (``held``
+    counts them): boxed in, the teacher holds the robot, which is no way of driving, and a
+    nearest-prototype brain that learned it retrieves it again wherever it comes to rest.
 
     ``values=True`` lets the brain's value system choose among its primed contexts (and queue
     them for rewards), at the cost of a retrieval per cycle. A ``guard`` (the motor gate's
@@ -111,6 +114,7 @@ class Episode:
         values: bool = False,
         guard: Guard | None = None,
         on_lesson: Callable[..., None] | None = None,
+        learns_stands: bool = True,
         dt: float = 0.1,
     ):
         if brain is not None and controller is not None:
@@ -126,6 +130,7 @@ class Episode:
         self.sim, self.brain, self.controller, self.teacher = sim, brain, controller, teacher
         self.goal, self.planner, self.route, self.scope = goal, planner, route, scope
         self.sense, self.heading_in_context, self.on_lesson = sense, heading_in_context, on_lesson
+        self.learns_stands, self.held = learns_stands, 0
         self.localizer, self.goal_radius, self.values, self.dt = localizer, goal_radius, values, dt
         self.guard, self.vetoed = guard, 0
         self.smoother = HeadingSmoother(10)
@@ -202,6 +207,9 @@ class Episode:
                 action, result.scan, laser.bearings, laser.max_range, teach_heading, velocity
             )
             source = "teacher" if lesson is not None else source
+            if lesson is not None and not (self.learns_stands or lesson.any()):
+                action, lesson = lesson, None  # held, not taught
+                self.held += 1
         if lesson is not None:
             brain.learn_one(scan, velocity, heading, lesson)
             if self.on_lesson is not None:
