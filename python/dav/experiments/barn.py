@@ -100,8 +100,7 @@ TUNING_WORLDS = list(range(1, 300, 12))  # 25 training worlds held out while cho
 TEACHING_PASSES = 2  # over the training worlds (bench/barn_tuning.py)
 SECONDS = 100.0  # the benchmark's time limit, and a teaching visit's
 # A teaching visit also ends once the robot has stood this long (s): boxed in, the teacher
-# has nothing to teach but standing, and a visit's worth of stands at one place teaches the
-# brain that standing is what one does with nothing moving (bench/barn_tuning.py).
+# has nothing to teach but standing (bench/barn_tuning.py).
 STOOD = 4.0
 # The teacher's stands are held, not taught: where the teacher stands the robot is boxed in,
 # and a brain that learned it stands wherever it comes to rest (bench/barn_tuning.py).
