@@ -9,7 +9,7 @@ the test subset (0, 6, ..., 294), which the experiment reports. Rows: the learne
 with each choice undone (the teacher's stands learned as its other actions are; teaching
 visits that run on while the robot stands, or end after 1 or 2 s of it; one pass over the
 worlds, or three; the brain's attention threshold and reach at 3 m instead of T = 2 m; leaves
-of 16 or 8 prototypes instead of 32; a teacher that lets less of the brain's own through, or
+of 16 or 8 prototypes instead of 32; a teacher that lets more of the brain's own through, or
 keeps a wider berth with a plan for it), the teacher under six creep margins and radii, the
 window under seven rules. Reports success, collision and the 2 OT score. About 60 minutes on
 two cores; ``--brains`` runs only the navigator's rows (about 45 minutes), ``--drivers`` only the
@@ -72,8 +72,8 @@ BRAINS = {
     "T and reach 3 m": Teaching(threshold=3.0),
     "leaves of 16 prototypes": Teaching(leaf=16),
     "leaves of 8 prototypes": Teaching(leaf=8),
-    "the teacher lets through less (0.12 m/s, 0.18 rad/s off its own)": Teaching(
-        teacher={"tolerance_v": 0.12, "tolerance_omega": 0.18}
+    "the teacher lets through more (0.25 m/s, 0.35 rad/s off its own; before)": Teaching(
+        teacher={"tolerance_v": 0.25, "tolerance_omega": 0.35}
     ),
     "the teacher keeps 0.15 m and creeps at 0.1 m, planned for 0.315 m": Teaching(
         teacher={"margin": 0.15, "creep_margin": 0.1}, radius=0.315
