@@ -10,9 +10,10 @@ with each choice undone (the teacher's stands learned as its other actions are; 
 visits that run on while the robot stands, or end after 1 or 2 s of it; one pass over the
 worlds, or three; the brain's attention threshold and reach at 3 m instead of T = 2 m; leaves
 of 16 or 8 prototypes instead of 32; a teacher that lets more of the brain's own through, or
-keeps a wider berth with a plan for it), the teacher under six creep margins and radii, the
-window under seven rules. Reports success, collision and the 2 OT score. About 60 minutes on
-two cores; ``--brains`` runs only the navigator's rows (about 45 minutes), ``--drivers`` only the
+keeps a wider berth with a plan for it; the context's heading or velocity weighed more or
+less), the teacher under six creep margins and radii, the
+window under seven rules. Reports success, collision and the 2 OT score. About 80 minutes on
+two cores; ``--brains`` runs only the navigator's rows (about 70 minutes: 4 a row a core), ``--drivers`` only the
 teacher's and the window's (about 8 minutes). With ``--guards`` it runs only the brain taught
 as the experiment teaches, driven behind the veto as the experiment drives it (the passing arc
 nearest to the brain's when no primed action passes) and with each choice undone (a stop
@@ -58,6 +59,7 @@ class Teaching:
     leaf: int = presets.LEAF_SIZE  # prototypes a leaf of the tree holds before it splits
     teacher: dict = field(default_factory=dict)  # changes to the experiment's teacher
     radius: float | None = None  # the planner's, if not the experiment's
+    weights: dict = field(default_factory=dict)  # changes to the context parts' weights
 
 
 BRAINS = {
@@ -78,6 +80,10 @@ BRAINS = {
     "the teacher keeps 0.15 m and creeps at 0.1 m, planned for 0.315 m": Teaching(
         teacher={"margin": 0.15, "creep_margin": 0.1}, radius=0.315
     ),
+    "the heading weighs 0.5 (1 in the experiment)": Teaching(weights={"theta": 0.5}),
+    "the heading weighs 2": Teaching(weights={"theta": 2.0}),
+    "the velocity weighs 0.1 (0.2 in the experiment)": Teaching(weights={"v": 0.1}),
+    "the velocity weighs 0.4": Teaching(weights={"v": 0.4}),
 }
 TEACHERS = {  # name: (creep_margin, the planner's radius)
     "teacher creeping at 0.05 m, planned for 0.265 m (the experiment's)": (0.05, 0.265),
@@ -125,7 +131,9 @@ def taught(name: str, tmp: str) -> str:
     # this process's BARN teacher and planner, which barn.teach_on_worlds and one_run use
     barn.BARN_TEACHER = replace(barn.BARN_TEACHER, **how.teacher)
     barn.PLANNED_RADIUS = how.radius or barn.PLANNED_RADIUS
-    brain = presets.new_brain(how.threshold, reach=how.threshold, leaf=how.leaf)
+    brain = presets.new_brain(
+        how.threshold, reach=how.threshold, leaf=how.leaf, weights=how.weights
+    )
     barn.teach_on_worlds(
         brain, TEACH, passes=how.passes, seed=SEED, stood=how.stood, learns_stands=how.learns_stands
     )

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from dav.learn import Amnesic
+from dav.nav import presets
 from dav.nav.context import Context, RunningScatter
 
 PLAIN = Amnesic(n1=1e12, n2=2e12, b=0.0, d=1.0)  # no amnesia: batch statistics
@@ -41,3 +42,27 @@ def test_bad_parts_are_named():
         ctx.vector(np.zeros(3), np.zeros(2), 0.0)
     with pytest.raises(ValueError, match="part v contains NaN"):
         ctx.update(np.zeros(4), np.array([np.nan, 0.0]), 0.0)
+
+
+def test_a_preset_brain_weighs_the_parts_it_is_given_and_keeps_the_others():
+    """new_brain(weights=...) scales a part's spread by its weight (eq. 5.1), the velocity's
+    0.2 kept unless it is given; a part the context lacks is named."""
+    rng = np.random.default_rng(2)
+    samples = [
+        (rng.uniform(0, 10, 361), rng.uniform(0, 1, 2), rng.uniform(-3, 3)) for _ in range(400)
+    ]
+    spreads = {}
+    for name, weights in {"default": None, "heading 2": {"theta": 2.0}}.items():
+        ctx = presets.new_brain(2.0, weights=weights).context
+        for z, v, th in samples:
+            ctx.update(z, v, th)
+        X = np.array([ctx.vector(z, v, th) for z, v, th in samples])
+        spreads[name] = [
+            np.sqrt(X[:, p].var(axis=0).sum())
+            for p in (slice(0, 361), slice(361, 363), slice(363, 364))
+        ]
+    default, heavier = np.array(spreads["default"]), np.array(spreads["heading 2"])
+    assert default[1] / default[0] == pytest.approx(presets.VELOCITY_WEIGHT, rel=0.05)
+    np.testing.assert_allclose(heavier / default, [1.0, 1.0, 2.0], rtol=1e-9)
+    with pytest.raises(ValueError, match="a context has no part 'heading'; its parts: r, v, theta"):
+        presets.new_brain(2.0, weights={"heading": 2.0})

@@ -47,7 +47,13 @@ class Context:
         amnesic: Amnesic | None = None,
         weights: dict[str, float] | None = None,
     ):
-        self.weights = {"r": 1.0, "v": 1.0, "theta": 1.0} | (weights or {})
+        self.weights = {"r": 1.0, "v": 1.0, "theta": 1.0}
+        unknown = set(weights or {}) - set(self.weights)
+        if unknown:
+            raise ValueError(
+                f"a context has no part {sorted(unknown)[0]!r}; its parts: r, v, theta"
+            )
+        self.weights |= weights or {}
         self.parts = {
             "r": RunningScatter(n_ranges, amnesic),
             "v": RunningScatter(2, amnesic),

@@ -27,12 +27,18 @@ LEAF_SIZE = 32
 PLANNER_COSTS = CostWeights(beta=1.0, delta=0.05)  # eqs. 5.12-5.13: length and repulsion
 
 
-def new_brain(attention: float | None, reach: float | None = None, leaf: int = LEAF_SIZE) -> Brain:
+def new_brain(
+    attention: float | None,
+    reach: float | None = None,
+    leaf: int = LEAF_SIZE,
+    weights: dict[str, float] | None = None,
+) -> Brain:
     """A navigation brain with nearest-prototype leaves of ``leaf`` prototypes: a teacher's
     actions are multimodal (an obstacle can be passed on either side) and a local regression
     would average the two ways into the obstacle; the thesis's retrieval likewise picks one
-    primed context."""
-    context = Context(weights={"v": VELOCITY_WEIGHT})
+    primed context. ``weights`` changes the context parts' weights (eq. 5.1; see
+    :class:`Context`)."""
+    context = Context(weights={"v": VELOCITY_WEIGHT} | (weights or {}))
     tree = navigator_tree(n_f=leaf, leaf_model="nn")
     return Brain(tree=tree, attention=attention, context=context, reach=reach)
 
