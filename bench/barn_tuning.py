@@ -12,8 +12,8 @@ worlds, or three; the brain's attention threshold and reach at 3 m instead of T 
 of 16 or 8 prototypes instead of 32; a teacher that lets more of the brain's own through, or
 keeps a wider berth with a plan for it; the context's heading or velocity weighed more or
 less), the teacher under six creep margins and radii, the
-window under seven rules. Reports success, collision and the 2 OT score. About 80 minutes on
-two cores; ``--brains`` runs only the navigator's rows (about 70 minutes: 4 a row a core), ``--drivers`` only the
+window under seven rules. Reports success, collision and the 2 OT score. About 70 minutes on
+two cores; ``--brains`` runs only the navigator's rows (about 60 minutes), ``--drivers`` only the
 teacher's and the window's (about 8 minutes). With ``--guards`` it runs only the brain taught
 as the experiment teaches, driven behind the veto as the experiment drives it (the passing arc
 nearest to the brain's when no primed action passes) and with each choice undone (a stop
