@@ -77,6 +77,9 @@ BRAINS = {
     "the teacher lets through more (0.25 m/s, 0.35 rad/s off its own; before)": Teaching(
         teacher={"tolerance_v": 0.25, "tolerance_omega": 0.35}
     ),
+    "the teacher lets through still less (0.06 m/s, 0.09 rad/s)": Teaching(
+        teacher={"tolerance_v": 0.06, "tolerance_omega": 0.09}
+    ),
     "the teacher keeps 0.15 m and creeps at 0.1 m, planned for 0.315 m": Teaching(
         teacher={"margin": 0.15, "creep_margin": 0.1}, radius=0.315
     ),
