@@ -50,9 +50,8 @@ class Context:
         self.weights = {"r": 1.0, "v": 1.0, "theta": 1.0}
         unknown = set(weights or {}) - set(self.weights)
         if unknown:
-            raise ValueError(
-                f"a context has no part {sorted(unknown)[0]!r}; its parts: r, v, theta"
-            )
+            parts = ", ".join(self.weights)
+            raise ValueError(f"a context has no part {sorted(unknown)[0]!r}; its parts: {parts}")
         self.weights |= weights or {}
         self.parts = {
             "r": RunningScatter(n_ranges, amnesic),
