@@ -1,5 +1,6 @@
 """Through 20 % loss and 20 % reordering each way: fresh data keeps coming, commands arrive."""
 
+import threading
 import time
 
 import numpy as np
@@ -16,13 +17,15 @@ def test_data_stays_fresh_and_commands_arrive_through_a_lossy_network(serve):
             c.open("laser")
             c.open("base", "rw")
             start = c.wait_for("base", timeout=5.0).value[0]
-            arrivals, t_end = [], time.monotonic() + 3.0
+            t_end = time.monotonic() + 3.0
+            # pushes are counted on their own thread: a command's retries block this one
+            arrivals = []
+            watcher = threading.Thread(target=_watch, args=(c, t_end, arrivals))
+            watcher.start()
             while time.monotonic() < t_end:
                 c.command("base", [0.3, 0.0])  # retried until acknowledged
-                before = c.received
                 time.sleep(0.1)
-                if c.received > before:
-                    arrivals.append(time.monotonic())
+            watcher.join()
             laser_age = time.time_ns() - c.read("laser").stamp
             moved = c.read("base").value[0] - start
             received = c.received
@@ -35,3 +38,13 @@ def test_data_stays_fresh_and_commands_arrive_through_a_lossy_network(serve):
     assert laser_age < 0.5e9  # the newest scan is recent (8 Hz laser)
     assert system.server.devices["base"].command.read().value.tolist() == [0.3, 0.0]
     assert moved > 0.5  # 0.3 m/s for 3 s, held up only by the lost commands
+
+
+def _watch(client: Client, t_end: float, arrivals: list) -> None:
+    """Appends the time of every poll (5 ms apart) that finds a new push."""
+    seen = client.received
+    while time.monotonic() < t_end:
+        if client.received > seen:
+            seen = client.received
+            arrivals.append(time.monotonic())
+        time.sleep(0.005)
