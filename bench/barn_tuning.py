@@ -6,19 +6,20 @@ driven on the 25 tuning worlds (1, 13, ..., 289), 2 runs each, alone and behind 
 veto; the teacher's creep margin with the planner's radius, and the dynamic window's speed rule
 and whether it may stand, are chosen on the same 25 worlds, 8 runs each. None sees a world of
 the test subset (0, 6, ..., 294), which the experiment reports. Rows: the learned navigator
-with each choice undone (the teacher's stands learned as its other actions are; teaching
-visits that run on while the robot stands, or end after 1 or 2 s of it; one pass over the
-worlds, or three; the brain's attention threshold and reach at 3 m instead of T = 2 m; leaves
-of 16 or 8 prototypes instead of 32; a teacher that lets more of the brain's own through, or
-keeps a wider berth with a plan for it; the context's heading or velocity weighed more or
-less), the teacher under six creep margins and radii, the
-window under seven rules. Reports success, collision and the 2 OT score. About 70 minutes on
-two cores; ``--brains`` runs only the navigator's rows (about 60 minutes), ``--drivers`` only the
-teacher's and the window's (about 8 minutes). With ``--guards`` it runs only the brain taught
-as the experiment teaches, driven behind the veto as the experiment drives it (the passing arc
-nearest to the brain's when no primed action passes) and with each choice undone (a stop
-instead, other horizons and margins; about 8 minutes, one core). ``--seed N`` teaches with
-seed N instead of 100; ``--rows a,b`` runs only the rows whose names hold ``a`` or ``b``.
+with each choice undone (the teacher's stands learned as its other actions are; teaching visits
+that run on while the robot stands, or end after 1 or 2 s of it; one pass over the worlds, or
+three; the brain's attention threshold and reach at 3 m instead of T = 2 m; leaves of 16 or 8
+prototypes instead of 32; a teacher that lets more of the brain's own through, or keeps a wider
+berth with a plan for it; the context's heading or velocity weighed more or less; the scan
+sensed as its ranges or as 1/r^2 instead of its nearness 1/r), the teacher under six creep
+margins and radii, the window under seven rules. Reports success, collision and the 2 OT score.
+About 75 minutes on two cores; ``--brains`` runs only the navigator's rows (about 65 minutes),
+``--drivers`` only the teacher's and the window's (about 8 minutes). With ``--guards`` it runs
+only the brain taught as the experiment teaches, driven behind the veto as the experiment
+drives it (the passing arc nearest to the brain's when no primed action passes) and with each
+choice undone (a stop instead, other horizons and margins; about 8 minutes, one core).
+``--seed N`` teaches with seed N instead of 100; ``--rows a,b`` runs only the rows whose names hold
+``a`` or ``b``.
 
     python bench/barn_tuning.py [--brains | --drivers | --guards] [--seed 100] [--rows a,b]
 """
@@ -60,11 +61,12 @@ class Teaching:
     teacher: dict = field(default_factory=dict)  # changes to the experiment's teacher
     radius: float | None = None  # the planner's, if not the experiment's
     weights: dict = field(default_factory=dict)  # changes to the context parts' weights
+    nearness: float = barn.NEARNESS  # the scan sensed as r^-p (0: the ranges)
 
 
 BRAINS = {
     "as the experiment teaches (T 2 m, 2 passes, a visit ends after 4 s standing, "
-    "stands held not learned)": Teaching(),
+    "stands held not learned, the scan sensed as 1/r)": Teaching(),
     "the teacher's stands learned too": Teaching(learns_stands=True),
     "visits run on while the robot stands": Teaching(stood=None),
     "a visit ends after 1 s standing": Teaching(stood=1.0),
@@ -87,6 +89,8 @@ BRAINS = {
     "the heading weighs 2": Teaching(weights={"theta": 2.0}),
     "the velocity weighs 0.1 (0.2 in the experiment)": Teaching(weights={"v": 0.1}),
     "the velocity weighs 0.4": Teaching(weights={"v": 0.4}),
+    "the scan sensed as the ranges themselves (before)": Teaching(nearness=0.0),
+    "the scan sensed as 1/r^2 (1/r in the experiment)": Teaching(nearness=2.0),
 }
 TEACHERS = {  # name: (creep_margin, the planner's radius)
     "teacher creeping at 0.05 m, planned for 0.265 m (the experiment's)": (0.05, 0.265),
@@ -135,7 +139,11 @@ def taught(name: str, tmp: str) -> str:
     barn.BARN_TEACHER = replace(barn.BARN_TEACHER, **how.teacher)
     barn.PLANNED_RADIUS = how.radius or barn.PLANNED_RADIUS
     brain = presets.new_brain(
-        how.threshold, reach=how.threshold, leaf=how.leaf, weights=how.weights
+        how.threshold,
+        reach=how.threshold,
+        leaf=how.leaf,
+        weights=how.weights,
+        nearness=how.nearness,
     )
     barn.teach_on_worlds(
         brain, TEACH, passes=how.passes, seed=SEED, stood=how.stood, learns_stands=how.learns_stands

@@ -5,7 +5,7 @@ import pytest
 
 from dav.learn import Amnesic
 from dav.nav import presets
-from dav.nav.context import Context, RunningScatter
+from dav.nav.context import NEAREST, Context, RunningScatter
 
 PLAIN = Amnesic(n1=1e12, n2=2e12, b=0.0, d=1.0)  # no amnesia: batch statistics
 
@@ -66,3 +66,36 @@ def test_a_preset_brain_weighs_the_parts_it_is_given_and_keeps_the_others():
     np.testing.assert_allclose(heavier / default, [1.0, 1.0, 2.0], rtol=1e-9)
     with pytest.raises(ValueError, match="a context has no part 'heading'; its parts: r, v, theta"):
         presets.new_brain(2.0, weights={"heading": 2.0})
+
+
+def test_a_context_of_nearness_weighs_a_near_difference_more_and_undoes_to_the_ranges():
+    """With ``nearness`` the scan part is 1/r, centred and scaled as eq. 5.1 scales every part:
+    the same 0.5 m difference moves a context more at 0.5 m than at 5 m; r-bar is the
+    harmonic mean of the ranges; ``ranges_of`` gives back the scan."""
+    rng = np.random.default_rng(3)
+    ctx = Context(n_ranges=3, amnesic=PLAIN, nearness=1.0)
+    scans = rng.uniform(0.3, 6.0, (4000, 3))
+    for z in scans:
+        ctx.update(z, np.zeros(2), 0.0)
+    np.testing.assert_allclose(ctx.range_mean, 1.0 / (1.0 / scans).mean(axis=0), rtol=1e-9)
+    part = ctx.parts["r"]
+    assert part.scale == pytest.approx(np.sqrt(np.trace(np.cov((1.0 / scans).T))), rel=0.01)
+
+    def x(z):
+        return ctx.vector(np.array(z), np.zeros(2), 0.0)[:3]
+
+    near = np.linalg.norm(x([0.5, 3.0, 3.0]) - x([1.0, 3.0, 3.0]))
+    far = np.linalg.norm(x([5.0, 3.0, 3.0]) - x([5.5, 3.0, 3.0]))
+    # 1/0.5 - 1/1 = 1 against 1/5 - 1/5.5 = 1/55, both over the same scale
+    assert near / far == pytest.approx(55.0, rel=1e-9)
+    z = np.array([0.4, 2.0, 5.0])
+    np.testing.assert_allclose(ctx.ranges_of(ctx.vector(z, np.zeros(2), 0.0)), z, rtol=1e-12)
+    # a reading nearer than NEAREST is sensed as that near: the context stays finite
+    assert np.isfinite(ctx.vector(np.array([0.0, 1.0, 1.0]), np.zeros(2), 0.0)).all()
+    assert x([0.0, 3.0, 3.0])[0] == x([NEAREST, 3.0, 3.0])[0]
+    squared = Context(n_ranges=3, nearness=2.0)
+    for z in scans[:500]:
+        squared.update(z, np.zeros(2), 0.0)
+    np.testing.assert_allclose(squared.ranges_of(squared.vector(z, np.zeros(2), 0.0)), z)
+    with pytest.raises(ValueError, match="nearness is a power >= 0 \\(0: the ranges\\), got -1"):
+        Context(nearness=-1.0)

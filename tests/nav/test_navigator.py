@@ -230,3 +230,23 @@ def test_a_teacher_s_stand_held_not_learned_is_still_executed():
     assert runs[False].held == stands and runs[False].imposed == 20 - stands
     assert runs[False].brain.samples == 20 - stands
     np.testing.assert_array_equal(np.array(runs[True].poses), np.array(runs[False].poses))
+
+
+def test_a_brain_that_senses_nearness_recalls_what_it_was_taught_and_keeps_it_when_saved(
+    tmp_path,
+):
+    # Settling rebuilds the tree from the kept scans with the statistics of now: in 1/r as
+    # they were learned, or a taught sample would not be recalled; a saved brain senses alike.
+    data = list(_samples(120, seed=3))
+    brain = presets.new_brain(2.0, leaf=16, nearness=1.0)
+    brain.settle = 80
+    for scan, v, h, y in data:
+        brain.learn_one(scan, v, h, y)
+    assert brain.settled and brain.context.nearness
+    assert all(np.allclose(brain.predict_one(s, v, h), y) for s, v, h, y in data)
+    brain.save(tmp_path / "near.dav")
+    back = Brain.load(tmp_path / "near.dav")
+    scan, v, h, _ = data[7]
+    x, z, _ = brain.features(scan, v, h)
+    np.testing.assert_array_equal(back.features(scan, v, h)[0], x)
+    np.testing.assert_allclose(back.ranges_of(x), z, rtol=1e-12)  # the attended scan, in m

@@ -108,6 +108,9 @@ STOOD = 4.0
 # The teacher's stands are held, not taught: where the teacher stands the robot is boxed in,
 # and a brain that learned it stands wherever it comes to rest (bench/barn_tuning.py).
 LEARNS_STANDS = False
+# The brain senses its scan as nearness 1/r: a nearest-prototype brain then tells apart the
+# scenes that differ near it, where collisions are decided (bench/barn_tuning.py).
+NEARNESS = 1.0
 
 
 def standing_for(run: Episode, seconds: float | None):
@@ -228,7 +231,7 @@ def run(ctx: Context) -> Report:
             bar.advance(task)
 
         brain = teach_on_worlds(
-            presets.goal_brain(),
+            presets.goal_brain(nearness=NEARNESS),
             teaching,
             passes=passes,
             seed=ctx.seed,

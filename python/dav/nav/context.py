@@ -3,9 +3,15 @@
 x(t) = ((r - r_bar) / w_r, (v - v_bar) / w_v, (theta - theta_bar) / w_theta), where the bars are
 amnesic means and w_u = sqrt(tr Sigma_u) the scatter of each part (footnote 1 of 5.3.1),
 estimated incrementally with the amnesic averages of the learning core.
+
+With a ``nearness`` p > 0 the range image enters as its nearness r^-p (a departure from
+eq. 5.1): the distance between two contexts then weighs a difference near the robot, where it
+decides a collision, more than the same difference far away, and the more so the larger p.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -34,11 +40,15 @@ class RunningScatter:
         return w if w > 0 else 1.0
 
 
+NEAREST = 0.1  # m: a reading nearer than this is sensed as this near (r^-p stays finite)
+
+
 class Context:
     """Builds contexts x(t) (eq. 5.1) from (z, v, theta) and learns their statistics.
 
     ``update`` learns the means and scatters from a sample (the navigator calls it for every
-    sample it trains on); ``vector`` normalises with the current ones.
+    sample it trains on); ``vector`` normalises with the current ones. With ``nearness`` p > 0
+    the scan part is r^-p (see the module docstring); 0 keeps the ranges.
     """
 
     def __init__(
@@ -46,7 +56,11 @@ class Context:
         n_ranges: int = 361,
         amnesic: Amnesic | None = None,
         weights: dict[str, float] | None = None,
+        nearness: float = 0.0,
     ):
+        if not (math.isfinite(nearness) and nearness >= 0):
+            raise ValueError(f"nearness is a power >= 0 (0: the ranges), got {nearness}")
+        self.nearness = float(nearness)
         self.weights = {"r": 1.0, "v": 1.0, "theta": 1.0}
         unknown = set(weights or {}) - set(self.weights)
         if unknown:
@@ -72,8 +86,14 @@ class Context:
                 raise ValueError(f"context part {k} contains NaN or infinity")
         return got
 
+    def _sensed(self, Z: np.ndarray) -> np.ndarray:
+        """The scan part as the context holds it: the ranges, or their nearness r^-p."""
+        return np.maximum(Z, NEAREST) ** -self.nearness if self.nearness else Z
+
     def update(self, z, v, theta) -> None:
-        for k, u in self._split(z, v, theta).items():
+        got = self._split(z, v, theta)
+        got["r"] = self._sensed(got["r"])
+        for k, u in got.items():
             self.parts[k].update(u)
 
     def vector(self, z, v, theta) -> np.ndarray:
@@ -83,7 +103,7 @@ class Context:
 
     def vectors(self, Z: np.ndarray, V: np.ndarray, theta: np.ndarray) -> np.ndarray:
         """x of eq. 5.1 for rows of already validated parts (scans, velocities, headings)."""
-        parts = {"r": Z, "v": V, "theta": np.reshape(theta, np.shape(V)[:-1] + (1,))}
+        parts = {"r": self._sensed(Z), "v": V, "theta": np.reshape(theta, np.shape(V)[:-1] + (1,))}
         return np.concatenate(
             [self.weights[k] * (parts[k] - p.mean) / p.scale for k, p in self.parts.items()],
             axis=-1,
@@ -91,5 +111,13 @@ class Context:
 
     @property
     def range_mean(self) -> np.ndarray:
-        """r-bar per beam, for the attentional module."""
-        return self.parts["r"].mean
+        """r-bar per beam (m), for the attentional module; with ``nearness``, the reading
+        whose nearness is the mean one (for p = 1 the harmonic mean of the ranges)."""
+        mean = self.parts["r"].mean
+        return mean ** (-1.0 / self.nearness) if self.nearness and self.parts["r"].n else mean
+
+    def ranges_of(self, x: np.ndarray) -> np.ndarray:
+        """The range image (m) of a context vector: eq. 5.1 undone for its scan part."""
+        part = self.parts["r"]
+        r = np.asarray(x)[: len(part.mean)] * part.scale / (self.weights["r"] or 1.0) + part.mean
+        return r ** (-1.0 / self.nearness) if self.nearness else r

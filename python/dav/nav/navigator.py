@@ -187,9 +187,7 @@ class Brain:
 
     def ranges_of(self, x: np.ndarray) -> np.ndarray:
         """The range image (metres) of a context vector: eq. 5.1 undone for its scan part."""
-        part = self.context.parts["r"]
-        w = self.context.weights["r"] or 1.0
-        return np.asarray(x)[: len(part.mean)] * part.scale / w + part.mean
+        return self.context.ranges_of(x)
 
     # -- persistence ---------------------------------------------------------------------------
 
@@ -210,6 +208,7 @@ class Brain:
             "samples": self.samples,
             "values": self.values.to_meta(),
             "weights": self.context.weights,
+            "nearness": self.context.nearness,
             "settle": self.settle,
             "reach": self.reach,
             "early": [
@@ -226,7 +225,7 @@ class Brain:
         except persist.BrainFileError as e:
             raise persist.BrainFileError(f"{os.fspath(path)}: {e}") from None
         n_ranges = len(meta["context"]["r"]["mean"])
-        context = Context(n_ranges, weights=meta.get("weights"))
+        context = Context(n_ranges, weights=meta.get("weights"), nearness=meta.get("nearness", 0.0))
         for k, p in meta["context"].items():
             part = context.parts[k]
             part.mean, part.trace, part.n = np.array(p["mean"]), float(p["trace"]), int(p["n"])
