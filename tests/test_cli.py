@@ -183,7 +183,7 @@ def test_experiment_barn_quick(tmp_path):
     assert m["learned_score"] > 0
     # The scripted teacher, on a map it builds from its laser, never touches a cylinder; nor
     # does the same brain behind the innate veto, which reaches at least as many goals (here
-    # the brain alone collides in one of the five worlds).
+    # the brain alone, taught on 12 worlds, collides in three of the five).
     assert m["oracle_collision"] == 0 and m["oracle_success"] >= 0.6
     assert m["guarded_collision"] == 0 and m["guarded_success"] >= m["learned_success"]
     assert m["teaching_wall_seconds"] > 0 and m["guarded_wall_seconds"] > 0
