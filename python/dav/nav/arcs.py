@@ -49,9 +49,11 @@ def arc_fan(v_max: float, omega_max: float, speed_step: float = 0.25, turns: int
 def scan_points(ranges: np.ndarray, bearings: np.ndarray, max_range: float) -> np.ndarray:
     """Laser hits as (n, 2) points in the robot frame."""
     hit = ranges < max_range
-    return np.column_stack(
-        [ranges[hit] * np.cos(bearings[hit]), ranges[hit] * np.sin(bearings[hit])]
-    )
+    r, b = ranges[hit], bearings[hit]
+    points = np.empty((len(r), 2))
+    np.multiply(r, np.cos(b), out=points[:, 0])
+    np.multiply(r, np.sin(b), out=points[:, 1])
+    return points
 
 
 def arc_clearance(
@@ -79,9 +81,9 @@ def arc_clearance(
     then when it fell below, its distance the one below the floor (the same answer, sooner, to
     a driver that discards such commands). Computed in the Rust core (``dav_core::arcs``).
     """
-    v, omega = np.broadcast_arrays(
-        np.asarray(v, dtype=np.float64), np.asarray(omega, dtype=np.float64)
-    )
+    v, omega = np.asarray(v, dtype=np.float64), np.asarray(omega, dtype=np.float64)
+    if v.shape != omega.shape:  # (broadcasting costs a teacher's cycle 5 us)
+        v, omega = np.broadcast_arrays(v, omega)
     if floor is not None:
         floor = np.asarray(floor, dtype=np.float64)
         floor = np.full(v.size, float(floor)) if floor.ndim == 0 else floor.ravel()

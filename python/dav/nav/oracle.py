@@ -76,11 +76,12 @@ class Oracle:
         """Free times and clearances of the arcs forward, and of an ``extra`` (v, omega) last,
         each given up once it comes nearer than it may (it is not safe, whatever else it
         does)."""
-        v, w = self._v, self._w
-        floor = np.broadcast_to(self._least_at(least, self._v), self._v.shape)
+        n = len(self._v) + (extra is not None)
+        v, w, floor = np.empty(n), np.empty(n), np.empty(n)
+        v[: len(self._v)], w[: len(self._w)] = self._v, self._w
+        floor[: len(self._v)] = self._least_at(least, self._v)
         if extra is not None:
-            v, w = np.append(v, extra[0]), np.append(w, extra[1])
-            floor = np.append(floor, self._least_at(least, extra[0]))
+            v[-1], w[-1], floor[-1] = extra[0], extra[1], self._least_at(least, extra[0])
         return self._clearance(pts, v, w, velocity, floor)
 
     def _points(self, ranges, bearings, max_range: float, velocity) -> np.ndarray:
