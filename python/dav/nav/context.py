@@ -90,6 +90,10 @@ class Context:
         """The scan part as the context holds it: the ranges, or their nearness r^-p."""
         return np.maximum(Z, NEAREST) ** -self.nearness if self.nearness else Z
 
+    def _ranges(self, S: np.ndarray) -> np.ndarray:
+        """:meth:`_sensed` undone: the ranges (m) of a scan part as the context holds it."""
+        return S ** (-1.0 / self.nearness) if self.nearness else S
+
     def update(self, z, v, theta) -> None:
         got = self._split(z, v, theta)
         got["r"] = self._sensed(got["r"])
@@ -114,10 +118,10 @@ class Context:
         """r-bar per beam (m), for the attentional module; with ``nearness``, the reading
         whose nearness is the mean one (for p = 1 the harmonic mean of the ranges)."""
         mean = self.parts["r"].mean
-        return mean ** (-1.0 / self.nearness) if self.nearness and self.parts["r"].n else mean
+        return self._ranges(mean) if self.parts["r"].n else mean
 
     def ranges_of(self, x: np.ndarray) -> np.ndarray:
         """The range image (m) of a context vector: eq. 5.1 undone for its scan part."""
         part = self.parts["r"]
         r = np.asarray(x)[: len(part.mean)] * part.scale / (self.weights["r"] or 1.0) + part.mean
-        return r ** (-1.0 / self.nearness) if self.nearness else r
+        return self._ranges(r)
