@@ -119,3 +119,39 @@ def test_it_lets_through_exactly_the_safe_actions_near_its_own():
                 assert imposed == pytest.approx(mine)
             passed += imposed is None
     assert 10 < passed < 100  # both outcomes are exercised
+
+
+def test_its_choice_is_the_best_safe_arc_of_the_whole_fan_checked_in_full():
+    # The teacher checks only the arcs it may take; the rule it follows, checked here over
+    # every arc of its fan: of the arcs forward no faster than the clutter and the turn allow
+    # that keep the margin for the horizon, the best by score; when none, a turn on the spot,
+    # towards the heading unless no arc forward the clutter allows is safe (boxed in).
+    rng = np.random.default_rng(11)
+    oracle = Oracle(margin=0.2)
+    bearings = np.linspace(-math.pi / 2, math.pi / 2, 361)
+    v_all, w_all = oracle._v, oracle._w
+    kinds = set()
+    for _ in range(80):
+        ranges = rng.uniform(rng.uniform(0.4, 1.6), 6.0, 361)
+        heading, velocity = rng.uniform(-math.pi, math.pi), (rng.uniform(0, 1), rng.uniform(-1, 1))
+        free, clear = arc_clearance(
+            scan_points(ranges[::2], bearings[::2], 30.0), v_all, w_all, 0.35, 0.35, 2.0,
+            dt=0.2, start=velocity, limits=(1.0, 2 * math.pi),
+        )  # fmt: skip
+        clear = np.minimum(clear, CLEARANCE_CAP)
+        room = min(max((ranges.min() - 0.35) / oracle.slow_clearance, 0.25), 1.0)
+        turning = min(max(1.0 - abs(heading) / (math.pi / 2), 0.2), 1.0)
+        safe = (free >= 2.0) & (clear >= 0.2) & (v_all <= room + 1e-9)
+        moving = safe & (v_all <= turning + 1e-9)
+        action = oracle.action(ranges, bearings, 30.0, heading, velocity)
+        if moving.any():
+            turn_error = np.abs(np.angle(np.exp(1j * (heading - w_all * oracle.look_ahead))))
+            score = np.where(moving, -0.5 * turn_error + v_all + 0.3 * clear, -np.inf)
+            assert action == pytest.approx([v_all[np.argmax(score)], w_all[np.argmax(score)]])
+            kinds.add("moves")
+        else:
+            assert action[0] == 0.0
+            if safe.any() and action[1] != 0.0:  # held back by the heading alone
+                assert math.copysign(1.0, action[1]) == math.copysign(1.0, heading)
+            kinds.add("held back" if safe.any() else "boxed in")
+    assert kinds == {"moves", "held back", "boxed in"}  # every branch is exercised

@@ -72,14 +72,15 @@ class Oracle:
         free, clear = robot_arc_clearance(pts, v, w, robot, horizon, velocity, CLEARANCE_CAP, floor)
         return free, np.minimum(clear, CLEARANCE_CAP)
 
-    def _fan(self, pts, least: float, velocity, extra=None):
-        """Free times and clearances of the arcs forward, and of an ``extra`` (v, omega) last,
-        each given up once it comes nearer than it may (it is not safe, whatever else it
-        does)."""
-        n = len(self._v) + (extra is not None)
+    def _fan(self, pts, least: float, velocity, pick, extra=None):
+        """Free times and clearances of the arcs forward chosen by the mask ``pick``, and of an
+        ``extra`` (v, omega) last, each given up once it comes nearer than it may (it is not
+        safe, whatever else it does)."""
+        v_pick, w_pick = self._v[pick], self._w[pick]
+        n = len(v_pick) + (extra is not None)
         v, w, floor = np.empty(n), np.empty(n), np.empty(n)
-        v[: len(self._v)], w[: len(self._w)] = self._v, self._w
-        floor[: len(self._v)] = self._least_at(least, self._v)
+        v[: len(v_pick)], w[: len(w_pick)] = v_pick, w_pick
+        floor[: len(v_pick)] = self._least_at(least, v_pick)
         if extra is not None:
             v[-1], w[-1], floor[-1] = extra[0], extra[1], self._least_at(least, extra[0])
         return self._clearance(pts, v, w, velocity, floor)
@@ -112,25 +113,43 @@ class Oracle:
         velocity (v, omega)."""
         pts = self._points(ranges, bearings, max_range, velocity)
         least = self._least(pts, velocity)
-        free, clear = self._fan(pts, least, velocity)
-        return self._choose(pts, velocity, free, clear, least, ranges, bearings, heading)
+        return self._choose(pts, velocity, least, ranges, bearings, heading)[0]
 
-    def _choose(self, pts, velocity, free, clear, least: float, ranges, bearings, heading):
-        """:meth:`action` from the free times and clearances of the arcs forward, which must
-        keep ``least`` clear of the points ``pts``."""
+    def _choose(self, pts, velocity, least: float, ranges, bearings, heading, extra=None):
+        """:meth:`action` among the arcs forward, which must keep ``least`` clear of the points
+        ``pts``, and the free time and clearance of an ``extra`` (v, omega) checked in the same
+        pass (None without one). Only the arcs it may take are checked: none faster than the
+        clutter allows (thesis 5.6) or than a turn towards the heading allows; the others
+        slow enough for the clutter only when none of those will do (they decide whether it
+        is boxed in)."""
         room = clutter_speed(ranges, self.robot, self.slow_clearance, 0.25)
         # A careful driver also slows down to turn towards a heading far off its nose.
         turning = self.v_max * min(max(1.0 - abs(heading) / (math.pi / 2), 0.2), 1.0)
-        forward = (free >= self.horizon) & (clear >= self._least_at(least, self._v))
-        forward &= self._v <= room + 1e-9
-        moving = forward & (self._v <= turning + 1e-9)
-        if not moving.any():
-            omega = self._spin(pts, velocity, ranges, bearings, heading, not forward.any())
-            return np.array([0.0, omega])
-        turn_error = np.abs(wrap(heading - self._ahead))
-        score = -0.5 * turn_error + self._speed + 0.3 * clear
-        best = int(np.argmax(np.where(moving, score, -np.inf)))
-        return np.array([self._v[best], self._w[best]])
+        allowed = self._v <= room + 1e-9
+        moving = allowed & (self._v <= turning + 1e-9)
+        free, clear = self._fan(pts, least, velocity, moving, extra)
+        mine = None
+        if extra is not None:
+            mine, free, clear = (float(free[-1]), float(clear[-1])), free[:-1], clear[:-1]
+        v, w = self._v[moving], self._w[moving]
+        safe = self._safe(free, clear, least, v)
+        if not safe.any():
+            rest = allowed & ~moving
+            boxed = not (
+                rest.any()
+                and self._safe(*self._fan(pts, least, velocity, rest), least, self._v[rest]).any()
+            )
+            omega = self._spin(pts, velocity, ranges, bearings, heading, boxed)
+            return np.array([0.0, omega]), mine
+        turn_error = np.abs(wrap(heading - self._ahead[moving]))
+        score = -0.5 * turn_error + self._speed[moving] + 0.3 * clear
+        best = int(np.argmax(np.where(safe, score, -np.inf)))
+        return np.array([v[best], w[best]]), mine
+
+    def _safe(self, free, clear, least: float, v):
+        """Do arcs at speeds ``v`` with these free times and clearances stay clear for the
+        horizon and keep what they must?"""
+        return (free >= self.horizon) & (clear >= self._least_at(least, v))
 
     def _spin(self, pts, velocity, ranges, bearings, heading: float, boxed: bool) -> float:
         """The turn on the spot (omega) when no arc forward is allowed: towards the heading
@@ -163,11 +182,9 @@ class Oracle:
         pts = self._points(ranges, bearings, max_range, velocity)
         least = self._least(pts, velocity)
         if robot_action is None:
-            free, clear = self._fan(pts, least, velocity)
-            return self._choose(pts, velocity, free, clear, least, ranges, bearings, heading)
+            return self._choose(pts, velocity, least, ranges, bearings, heading)[0]
         v, w = float(robot_action[0]), float(robot_action[1])
-        free, clear = self._fan(pts, least, velocity, (v, w))
-        mine = self._choose(pts, velocity, free[:-1], clear[:-1], least, ranges, bearings, heading)
-        unsafe = float(free[-1]) < self.horizon or float(clear[-1]) < self._least_at(least, v)
+        mine, (free, clear) = self._choose(pts, velocity, least, ranges, bearings, heading, (v, w))
+        unsafe = not self._safe(free, clear, least, v)
         far = abs(v - mine[0]) > self.tolerance_v or abs(w - mine[1]) > self.tolerance_omega
         return mine if (unsafe or far) else None
