@@ -11,15 +11,17 @@ reports the 30 m ``crowd`` corridor, which no choice has seen. Each row undoes o
 * the teacher looks at the scan alone (instead: it also yields to where a walker it tracks will
   be in the next second, ``predict=1.0``);
 * an arc that brings the teacher no nearer to anything is safe inside its margin (undone: the
-  plain oracle, which neither tracks nor has that rule).
+  plain oracle, which neither tracks nor has that rule);
+* the brain senses its scan as ranges (instead: as nearness 1/r, as BARN's brain does).
 
 For the teachers the rows also give their own runs (driving, not teaching). The brain taught
 as the experiment teaches also drives behind the motor gate's innate veto
 (:class:`~dav.nav.guard.Guard`), at its defaults (1 s, 0.05 m) and at a shorter horizon and a
 wider margin. Reports collisions, passes and the longest stop over the three seeds. About 15
-minutes on two cores.
+minutes on two cores; ``--seeds``, ``--minutes`` and ``--rows`` run more seeds, longer
+drives or some rows only.
 
-    python bench/crowd_settings.py
+    python bench/crowd_settings.py [--seeds 5] [--minutes 30] [--rows NAME ...]
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ import os
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
 
+import argparse  # noqa: E402
 import math  # noqa: E402
 from dataclasses import replace  # noqa: E402
 from multiprocessing import Pool  # noqa: E402
@@ -51,8 +54,7 @@ from dav.nav.oracle import Oracle  # noqa: E402
 from dav.world import load_world  # noqa: E402
 from dav.world.sim import Simulator  # noqa: E402
 
-SEEDS = range(100, 103)  # teaching seeds; the drives use seed + 100; the experiment: 0-4
-MINUTES = 10.0
+FIRST_SEED = 100  # teaching seeds from here; the drives use seed + 100; the experiment: 0-4
 
 
 def chosen():
@@ -71,12 +73,13 @@ def plain():
     return Oracle(margin=0.1, tolerance_v=0.15, tolerance_omega=0.2)
 
 
-VARIANTS = {  # name: (teacher, brain told the heading)
-    "as the experiment teaches": (chosen, True),
-    "brain not told the heading": (chosen, False),
-    "teacher keeps 0.15 m": (wide, True),
-    "teacher yields to tracked walkers (1 s)": (tracking, True),
-    "plain oracle teaches": (plain, True),
+VARIANTS = {  # name: (teacher, brain told the heading, the brain's nearness)
+    "as the experiment teaches": (chosen, True, 0.0),
+    "brain not told the heading": (chosen, False, 0.0),
+    "teacher keeps 0.15 m": (wide, True, 0.0),
+    "teacher yields to tracked walkers (1 s)": (tracking, True, 0.0),
+    "plain oracle teaches": (plain, True, 0.0),
+    "brain senses nearness 1/r": (chosen, True, 1.0),
 }
 
 
@@ -87,8 +90,10 @@ GUARDS = {  # name: the veto's settings, for the brain taught as the experiment 
 }
 
 
-def tuning_drive(brain, controller, seed: int, give_heading: bool = True, guard=None) -> tuple:
-    """(collisions, passes, longest stop) of 10 minutes in the tuning corridor."""
+def tuning_drive(
+    brain, controller, seed: int, minutes: float, give_heading: bool = True, guard=None
+) -> tuple:
+    """(collisions, passes, longest stop) of ``minutes`` in the tuning corridor."""
     world = load_world(TEACHING_WORLD)
     start = (world.size[0] / 2, world.size[1] / 2, math.pi)
     sim = Simulator(world, seed=seed, start=start)
@@ -100,7 +105,7 @@ def tuning_drive(brain, controller, seed: int, give_heading: bool = True, guard=
         route=corridor_route(world),
         heading_in_context=give_heading,
         guard=guard,
-        seconds=MINUTES * 60,
+        seconds=minutes * 60,
         stop_on_collision=False,
         on_cycle=watch,
     )
@@ -108,21 +113,23 @@ def tuning_drive(brain, controller, seed: int, give_heading: bool = True, guard=
 
 
 def job(args) -> dict:
-    name, seed = args
-    teacher, give_heading = VARIANTS[name]
+    name, seed, minutes = args
+    teacher, give_heading, nearness = VARIANTS[name]
     brain = teach_in_crowd(
-        presets.new_brain(presets.THRESHOLD),
+        presets.new_brain(presets.THRESHOLD, nearness=nearness),
         SAMPLES,
         seed,
         teacher=teacher,
         give_heading=give_heading,
     )
-    learned = tuning_drive(brain, None, seed + 100, give_heading)
-    alone = tuning_drive(None, teacher(), seed + 100)
+    learned = tuning_drive(brain, None, seed + 100, minutes, give_heading)
+    alone = tuning_drive(None, teacher(), seed + 100, minutes)
     guarded = {}
     if name == "as the experiment teaches":
         for g, settings in GUARDS.items():
-            guarded[g] = tuning_drive(brain, None, seed + 100, give_heading, Guard(**settings))
+            guarded[g] = tuning_drive(
+                brain, None, seed + 100, minutes, give_heading, Guard(**settings)
+            )
     return {"learned": learned, "teacher": alone, "guarded": guarded}
 
 
@@ -135,19 +142,28 @@ def summary(runs: list[tuple]) -> str:
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description="the crowd's tuning split")
+    parser.add_argument("--seeds", type=int, default=3, help="teaching seeds from 100")
+    parser.add_argument("--minutes", type=float, default=10.0, help="simulated minutes a drive")
+    parser.add_argument("--rows", nargs="+", choices=list(VARIANTS), default=list(VARIANTS))
+    args = parser.parse_args()
+    seeds = range(FIRST_SEED, FIRST_SEED + args.seeds)
     rows = {}
-    jobs = [(name, seed) for name in VARIANTS for seed in SEEDS]
+    jobs = [(name, seed, args.minutes) for name in args.rows for seed in seeds]
     with Pool(2) as pool:
         results = pool.map(job, jobs)
-    for name in VARIANTS:
-        mine = [r for (n, _), r in zip(jobs, results, strict=True) if n == name]
+    for name in args.rows:
+        mine = [r for (n, _, _), r in zip(jobs, results, strict=True) if n == name]
         rows[f"{name}: learned"] = summary([r["learned"] for r in mine])
         rows[f"{name}: its teacher alone"] = summary([r["teacher"] for r in mine])
         print(name, rows[f"{name}: learned"], "|", rows[f"{name}: its teacher alone"], flush=True)
         for g in mine[0]["guarded"]:
             rows[f"{name}: learned, {g}"] = summary([r["guarded"][g] for r in mine])
             print(f"  {g}:", rows[f"{name}: learned, {g}"], flush=True)
-    title = f"crowd's tuning split: {TEACHING_WORLD}, seeds 100-102, {MINUTES:.0f} minutes"
+    title = (
+        f"crowd's tuning split: {TEACHING_WORLD}, seeds {seeds[0]}-{seeds[-1]}, "
+        f"{args.minutes:g} minutes"
+    )
     report(rows, title, Path("results/bench/crowd_settings.json"))
 
 

@@ -13,10 +13,11 @@ The robot is told nothing of the world but its goal: the planner starts from an 
 obstacle, no wall) and builds it from the laser as it goes, as move_base's costmap does, and
 plans for the centre of a robot of the body's inscribed radius and the teacher's creep margin
 (:data:`PLANNED_RADIUS`, ``GridPlanner(inflation=...)``).
-Four drivers follow that planner: the learned navigator, the same brain behind the motor
-gate's innate veto (``guarded``: :class:`~dav.nav.guard.Guard` at its horizon and margin, with
-the passing arc nearest to the brain's action when no primed action passes), the dynamic
-window baseline and the scripted teacher.
+Five drivers follow that planner: the learned navigator, the same brain slowing down where its
+context lies far from anything taught (``cautious``: :class:`~dav.nav.caution.Caution`), the
+same brain behind the motor gate's innate veto (``guarded``: :class:`~dav.nav.guard.Guard` at
+its horizon and margin, with the passing arc nearest to the brain's action when no primed
+action passes), the dynamic window baseline and the scripted teacher.
 
 The learned navigator is taught as the learning-based entries of the benchmark are, on the 250
 worlds outside the test subset (:data:`TRAINING_WORLDS`; ``--quick``: 12 of them, one pass): in
@@ -26,7 +27,8 @@ while the teacher imposes its action whenever the brain's is unsafe or off the m
 visit ending at the goal, at a collision, after 100 s or once the robot has stood for 4 s
 (:data:`STOOD`). The teacher's stands are executed but not learned (:data:`LEARNS_STANDS`).
 Its settings (the brain's attention threshold and reach, the passes over the worlds, the
-standing that ends a visit, whether stands are learned, the veto's fallback) were chosen by
+standing that ends a visit, whether stands are learned, the veto's fallback, the caution's
+distance) were chosen by
 ``bench/barn_tuning.py``, on a brain taught on 225 of those worlds and driven on the other 25
 (:data:`TUNING_WORLDS`).
 """
@@ -45,6 +47,7 @@ from dav.experiments.lessons import visit_scene
 from dav.experiments.parallel import map_runs
 from dav.experiments.runner import Context, Report
 from dav.nav import presets
+from dav.nav.caution import Caution
 from dav.nav.drive import Episode, drive
 from dav.nav.dwa import DynamicWindow
 from dav.nav.guard import Guard
@@ -82,6 +85,9 @@ BARN_DWA = DynamicWindow(
 PLANNED_RADIUS = JACKAL.footprint.width / 2 + BARN_TEACHER.creep_margin
 BARN_GUARD = Guard(JACKAL, nearest=True)  # the innate veto; when no primed action passes,
 # the passing arc nearest to the brain's (bench/barn_tuning.py --guards)
+# The brain driving alone slows down where its context lies farther than 0.6 from anything
+# taught, as it does before most of its collisions (bench/barn_tuning.py --cautions).
+BARN_CAUTION = Caution(distance=0.6)
 
 
 def barn_world(index: int, folder: Path | None):
@@ -169,7 +175,7 @@ def one_run(args) -> dict:
     sim = Simulator(world, seed=seed, robot=JACKAL)
     planner = laser_planner(world)
     goal = world.goals["G1"]
-    brain = controller = guard = None
+    brain = controller = guard = caution = None
     if driver == "dwa":
         controller = BARN_DWA
     elif driver == "oracle":
@@ -177,11 +183,13 @@ def one_run(args) -> dict:
     else:
         brain = Brain.load(brain_path)
         guard = BARN_GUARD if driver == "guarded" else None
+        caution = BARN_CAUTION if driver == "cautious" else None
     r = drive(
         sim,
         brain,
         controller=controller,
         guard=guard,
+        caution=caution,
         seconds=SECONDS,
         goal=goal,
         goal_radius=1.0,
@@ -277,6 +285,7 @@ def run(ctx: Context) -> Report:
 
 DRIVERS = {
     "learned": "learned navigator",
+    "cautious": "learned, slow where unfamiliar",
     "guarded": "learned, innate veto",
     "dwa": "our dynamic window",
     "oracle": "teacher",

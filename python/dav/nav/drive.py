@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dav.geometry import bearing_from, relative
+from dav.nav.caution import Caution
 from dav.nav.controller import Controller, Teacher
 from dav.nav.guard import Guard
 from dav.nav.localize import PoseFilter
@@ -93,7 +94,10 @@ class Episode:
     ``values=True`` lets the brain's value system choose among its primed contexts (and queue
     them for rewards), at the cost of a retrieval per cycle. A ``guard`` (the motor gate's
     innate veto, :class:`~dav.nav.guard.Guard`) replaces a brain's action whose arc would not
-    stay clear by another primed context's, or stops; ``vetoed`` counts its vetoes.
+    stay clear by another primed context's, or stops; ``vetoed`` counts its vetoes. A
+    ``caution`` (:class:`~dav.nav.caution.Caution`) slows a brain's action by how far its
+    context lies from the nearest taught one, before the guard or a teacher sees it (the
+    experiments give it only to drives without a teacher).
     """
 
     def __init__(
@@ -113,6 +117,7 @@ class Episode:
         goal_radius: float = 0.5,
         values: bool = False,
         guard: Guard | None = None,
+        caution: Caution | None = None,
         on_lesson: Callable[..., None] | None = None,
         learns_stands: bool = True,
         dt: float = 0.1,
@@ -132,7 +137,7 @@ class Episode:
         self.sense, self.heading_in_context, self.on_lesson = sense, heading_in_context, on_lesson
         self.learns_stands, self.held = learns_stands, 0
         self.localizer, self.goal_radius, self.values, self.dt = localizer, goal_radius, values, dt
-        self.guard, self.vetoed = guard, 0
+        self.guard, self.vetoed, self.caution = guard, 0, caution
         self.smoother = HeadingSmoother(10)
         self.result = sim.last
         self.poses = [sim.pose.copy()]
@@ -190,6 +195,9 @@ class Episode:
         else:
             x, z, attention = brain.features(result.scan, velocity, heading)
             action, primed = brain.decide(x) if self.values else (brain.act(x), [])
+            if self.caution is not None and action is not None:
+                nearest = (primed or brain.primed(x, 1))[0]
+                action = self.caution(action, nearest.distance)
             if self.guard is not None and action is not None and imposed is None:
                 others = [p.y for p in (primed or brain.primed(x))]
                 action, vetoed = self.guard.release(
