@@ -17,11 +17,14 @@ About 75 minutes on two cores; ``--brains`` runs only the navigator's rows (abou
 ``--drivers`` only the teacher's and the window's (about 8 minutes). With ``--guards`` it runs
 only the brain taught as the experiment teaches, driven behind the veto as the experiment
 drives it (the passing arc nearest to the brain's when no primed action passes) and with each
-choice undone (a stop instead, other horizons and margins; about 8 minutes, one core).
+choice undone (a stop instead, other horizons and margins; about 8 minutes, one core). With
+``--cautions`` it drives that brain alone (driver ``cautious``) under each caution's distance
+of CAUTIONS and without one, 6 runs a world (about 25 minutes on two cores).
 ``--seed N`` teaches with seed N instead of 100; ``--rows a,b`` runs only the rows whose names hold
 ``a`` or ``b``.
 
-    python bench/barn_tuning.py [--brains | --drivers | --guards] [--seed 100] [--rows a,b]
+    python bench/barn_tuning.py [--brains | --drivers | --guards | --cautions] [--seed 100]
+                                [--rows a,b]
 """
 
 from __future__ import annotations
@@ -42,6 +45,7 @@ from _report import report  # noqa: E402
 
 from dav.experiments import barn  # noqa: E402
 from dav.nav import presets  # noqa: E402
+from dav.nav.caution import Caution  # noqa: E402
 from dav.nav.guard import Guard  # noqa: E402
 
 TEACH = [w for w in barn.TRAINING_WORLDS if w not in barn.TUNING_WORLDS]
@@ -121,15 +125,33 @@ GUARDS = {  # name: the veto's (horizon, margin, nearest)
 }
 
 
-def drive_tuning(driver: str, brain_path: str | None, runs: int = RUNS) -> dict:
-    """Success, collision and score over the tuning worlds, ``runs`` runs each."""
-    jobs = [
+CAUTIONS = {  # name: the caution's distance (None: the brain alone, as taught)
+    "alone, no caution": None,
+    "cautious beyond 0.4": 0.4,
+    "cautious beyond 0.5": 0.5,
+    "cautious beyond 0.6 (the experiment's)": 0.6,
+    "cautious beyond 0.8": 0.8,
+    "cautious beyond 1.0": 1.0,
+}
+CAUTION_RUNS = 6  # the rows differ by a few runs in 50: more runs a world
+
+
+def tuning_runs(driver: str, brain_path: str | None, runs: int) -> list[tuple]:
+    """The arguments of ``barn.one_run`` for each run on the tuning worlds."""
+    return [
         (w, k, driver, brain_path, SEED * 100_000 + w * 10 + k, None)
         for w in barn.TUNING_WORLDS
         for k in range(runs)
     ]
-    results = [barn.one_run(job) for job in jobs]
+
+
+def rates(results: list[dict]) -> dict:
     return {k: float(np.mean([r[k] for r in results])) for k in ("success", "collision", "score")}
+
+
+def drive_tuning(driver: str, brain_path: str | None, runs: int = RUNS) -> dict:
+    """Success, collision and score over the tuning worlds, ``runs`` runs each."""
+    return rates([barn.one_run(job) for job in tuning_runs(driver, brain_path, runs)])
 
 
 def taught(name: str, tmp: str) -> str:
@@ -175,6 +197,26 @@ def guarded() -> dict[str, dict]:
     return out
 
 
+def cautious_run(args) -> dict:
+    """One run of :func:`cautions`: the brain alone, under the caution of that distance."""
+    distance, run = args
+    # this process's BARN caution, which barn.one_run drives
+    barn.BARN_CAUTION = None if distance is None else Caution(distance=distance)
+    return barn.one_run(run)
+
+
+def cautions() -> dict[str, dict]:
+    """The brain taught as the experiment teaches, alone under each caution of CAUTIONS."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = taught(next(iter(BRAINS)), tmp)
+        runs = tuning_runs("cautious", path, CAUTION_RUNS)
+        jobs = [(d, run) for d in CAUTIONS.values() for run in runs]
+        with Pool(2) as pool:
+            results = pool.map(cautious_run, jobs)
+    n = len(runs)
+    return {name: rates(results[i * n : (i + 1) * n]) for i, name in enumerate(CAUTIONS)}
+
+
 def window(name: str) -> dict:
     slow_clearance, slowest, keep_moving = WINDOWS[name]
     # this process's BARN window, which barn.one_run drives
@@ -208,7 +250,7 @@ def line(r: dict) -> str:
 def options() -> argparse.Namespace:
     parser = argparse.ArgumentParser(description="BARN's tuning split (see the module docstring)")
     which = parser.add_mutually_exclusive_group()
-    for flag in ("--brains", "--drivers", "--guards"):
+    for flag in ("--brains", "--drivers", "--guards", "--cautions"):
         which.add_argument(flag, action="store_true")
     parser.add_argument("--seed", type=int, default=SEED, help="the teaching seed")
     parser.add_argument("--rows", type=lambda s: s.split(","), help="words a row's name holds")
@@ -222,9 +264,12 @@ def main() -> None:
     worlds = len(barn.TUNING_WORLDS)
     title = f"BARN's tuning split: {worlds} worlds x {RUNS} runs, taught on {len(TEACH)}"
     title += f" (seed {SEED})"
-    if args.guards:
-        rows = {name: line(r) for name, r in guarded().items()}
-        report(rows, title, Path(f"results/bench/barn_tuning_guards-{SEED}.json"))
+    if args.guards or args.cautions:
+        kind = "guards" if args.guards else "cautions"
+        if args.cautions:
+            title = title.replace(f"x {RUNS} runs", f"x {CAUTION_RUNS} runs")
+        rows = {name: line(r) for name, r in (guarded() if args.guards else cautions()).items()}
+        report(rows, title, Path(f"results/bench/barn_tuning_{kind}-{SEED}.json"))
         return
     brains = [("brain", n) for n in BRAINS]
     drivers = [("teacher", n) for n in TEACHERS] + [("window", n) for n in WINDOWS]

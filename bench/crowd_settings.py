@@ -12,14 +12,16 @@ reports the 30 m ``crowd`` corridor, which no choice has seen. Each row undoes o
   be in the next second, ``predict=1.0``);
 * an arc that brings the teacher no nearer to anything is safe inside its margin (undone: the
   plain oracle, which neither tracks nor has that rule);
-* the brain senses its scan as ranges (instead: as nearness 1/r, as BARN's brain does).
+* the brain senses its scan as ranges (instead: as nearness 1/r, as BARN's brain does);
+* it is taught 4,655 corrections, the thesis's count (instead: twice as many).
 
 For the teachers the rows also give their own runs (driving, not teaching). The brain taught
 as the experiment teaches also drives behind the motor gate's innate veto
 (:class:`~dav.nav.guard.Guard`), at its defaults (1 s, 0.05 m) and at a shorter horizon and a
-wider margin. Reports collisions, passes and the longest stop over the three seeds. About 15
-minutes on two cores; ``--seeds``, ``--minutes`` and ``--rows`` run more seeds, longer
-drives or some rows only.
+wider margin, and alone with BARN's caution in the unfamiliar
+(:class:`~dav.nav.caution.Caution`). Reports collisions, passes and the longest stop over the
+seeds. About 15 minutes on two cores; ``--seeds``, ``--minutes`` and ``--rows`` run more seeds,
+longer drives or some rows only.
 
     python bench/crowd_settings.py [--seeds 5] [--minutes 30] [--rows NAME ...]
 """
@@ -33,9 +35,11 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import math  # noqa: E402
+from collections.abc import Callable  # noqa: E402
 from dataclasses import replace  # noqa: E402
 from multiprocessing import Pool  # noqa: E402
 from pathlib import Path  # noqa: E402
+from typing import NamedTuple  # noqa: E402
 
 from _report import report  # noqa: E402
 
@@ -48,6 +52,7 @@ from dav.experiments.crowd import (  # noqa: E402
     teach_in_crowd,
 )
 from dav.nav import presets  # noqa: E402
+from dav.nav.caution import Caution  # noqa: E402
 from dav.nav.drive import drive  # noqa: E402
 from dav.nav.guard import Guard  # noqa: E402
 from dav.nav.oracle import Oracle  # noqa: E402
@@ -73,16 +78,27 @@ def plain():
     return Oracle(margin=0.1, tolerance_v=0.15, tolerance_omega=0.2)
 
 
-VARIANTS = {  # name: (teacher, brain told the heading, the brain's nearness)
-    "as the experiment teaches": (chosen, True, 0.0),
-    "brain not told the heading": (chosen, False, 0.0),
-    "teacher keeps 0.15 m": (wide, True, 0.0),
-    "teacher yields to tracked walkers (1 s)": (tracking, True, 0.0),
-    "plain oracle teaches": (plain, True, 0.0),
-    "brain senses nearness 1/r": (chosen, True, 1.0),
+class Row(NamedTuple):
+    """How a row's brain is taught: the experiment's choices, but for the one the row undoes."""
+
+    teacher: Callable[[], Oracle] = chosen
+    give_heading: bool = True  # the brain is told the corridor's heading
+    nearness: float = 0.0  # the brain senses its scan as r^-p (0: the ranges)
+    samples: int = SAMPLES  # corrections it is taught
+
+
+VARIANTS = {
+    "as the experiment teaches": Row(),
+    "brain not told the heading": Row(give_heading=False),
+    "teacher keeps 0.15 m": Row(wide),
+    "teacher yields to tracked walkers (1 s)": Row(tracking),
+    "plain oracle teaches": Row(plain),
+    "brain senses nearness 1/r": Row(nearness=1.0),
+    "taught twice as many corrections (9,310)": Row(samples=2 * SAMPLES),
 }
 
 
+CAUTIOUS = "cautious beyond 0.6 (BARN's caution)"
 GUARDS = {  # name: the veto's settings, for the brain taught as the experiment teaches
     "behind the veto (1 s, 0.05 m)": {},
     "behind the veto (0.5 s, 0.05 m)": {"horizon": 0.5},
@@ -91,7 +107,13 @@ GUARDS = {  # name: the veto's settings, for the brain taught as the experiment 
 
 
 def tuning_drive(
-    brain, controller, seed: int, minutes: float, give_heading: bool = True, guard=None
+    brain,
+    controller,
+    seed: int,
+    minutes: float,
+    give_heading: bool = True,
+    guard=None,
+    caution=None,
 ) -> tuple:
     """(collisions, passes, longest stop) of ``minutes`` in the tuning corridor."""
     world = load_world(TEACHING_WORLD)
@@ -105,6 +127,7 @@ def tuning_drive(
         route=corridor_route(world),
         heading_in_context=give_heading,
         guard=guard,
+        caution=caution,
         seconds=minutes * 60,
         stop_on_collision=False,
         on_cycle=watch,
@@ -114,10 +137,10 @@ def tuning_drive(
 
 def job(args) -> dict:
     name, seed, minutes = args
-    teacher, give_heading, nearness = VARIANTS[name]
+    teacher, give_heading, nearness, samples = VARIANTS[name]
     brain = teach_in_crowd(
         presets.new_brain(presets.THRESHOLD, nearness=nearness),
-        SAMPLES,
+        samples,
         seed,
         teacher=teacher,
         give_heading=give_heading,
@@ -130,6 +153,9 @@ def job(args) -> dict:
             guarded[g] = tuning_drive(
                 brain, None, seed + 100, minutes, give_heading, Guard(**settings)
             )
+        guarded[CAUTIOUS] = tuning_drive(
+            brain, None, seed + 100, minutes, give_heading, caution=Caution()
+        )
     return {"learned": learned, "teacher": alone, "guarded": guarded}
 
 
