@@ -179,10 +179,10 @@ class Oracle:
     ) -> np.ndarray | None:
         """The action to impose, or None when the robot's own action is good enough. The
         robot's arc is checked with the fan's, in one pass over the scan."""
+        if robot_action is None:
+            return self.action(ranges, bearings, max_range, heading, velocity)
         pts = self._points(ranges, bearings, max_range, velocity)
         least = self._least(pts, velocity)
-        if robot_action is None:
-            return self._choose(pts, velocity, least, ranges, bearings, heading)[0]
         v, w = float(robot_action[0]), float(robot_action[1])
         mine, (free, clear) = self._choose(pts, velocity, least, ranges, bearings, heading, (v, w))
         unsafe = not self._safe(free, clear, least, v)
