@@ -18,8 +18,9 @@ About 75 minutes on two cores; ``--brains`` runs only the navigator's rows (abou
 only the brain taught as the experiment teaches, driven behind the veto as the experiment
 drives it (the passing arc nearest to the brain's when no primed action passes) and with each
 choice undone (a stop instead, other horizons and margins; about 8 minutes, one core). With
-``--cautions`` it drives that brain alone (driver ``cautious``) under each caution's distance
-of CAUTIONS and without one, 6 runs a world (about 25 minutes on two cores).
+``--cautions`` it drives that brain alone (driver ``cautious``) under each caution of CAUTIONS
+(its distance, and whether the speed is cut where the nearest neighbours turn both ways) and
+without one, 6 runs a world (about 20 minutes on two cores).
 ``--seed N`` teaches with seed N instead of 100; ``--rows a,b`` runs only the rows whose names hold
 ``a`` or ``b``.
 
@@ -125,13 +126,23 @@ GUARDS = {  # name: the veto's (horizon, margin, nearest)
 }
 
 
-CAUTIONS = {  # name: the caution's distance (None: the brain alone, as taught)
+CAUTIONS = {  # name: the caution (None: the brain alone, as taught)
     "alone, no caution": None,
-    "cautious beyond 0.4": 0.4,
-    "cautious beyond 0.5": 0.5,
-    "cautious beyond 0.6 (the experiment's)": 0.6,
-    "cautious beyond 0.8": 0.8,
-    "cautious beyond 1.0": 1.0,
+    "cautious beyond 0.4": Caution(distance=0.4),
+    "cautious beyond 0.5": Caution(distance=0.5),
+    "cautious beyond 0.6": Caution(distance=0.6),
+    "cautious beyond 0.8": Caution(distance=0.8),
+    "cautious beyond 1.0": Caution(distance=1.0),
+    "cautious beyond 0.6, halved where 5 neighbours turn both ways (the experiment's)": Caution(
+        distance=0.6, neighbours=5
+    ),
+    "cautious beyond 0.6, halved where 7 turn both ways": Caution(distance=0.6, neighbours=7),
+    "cautious beyond 0.6, halved where 10 turn both ways": Caution(distance=0.6, neighbours=10),
+    "cautious beyond 0.6, 30 % kept where 5 turn both ways": Caution(
+        distance=0.6, neighbours=5, torn=0.3
+    ),
+    "cautious beyond 0.8, halved where 5 turn both ways": Caution(distance=0.8, neighbours=5),
+    "cautious beyond 0.8, halved where 7 turn both ways": Caution(distance=0.8, neighbours=7),
 }
 CAUTION_RUNS = 6  # the rows differ by a few runs in 50: more runs a world
 
@@ -198,23 +209,24 @@ def guarded() -> dict[str, dict]:
 
 
 def cautious_run(args) -> dict:
-    """One run of :func:`cautions`: the brain alone, under the caution of that distance."""
-    distance, run = args
+    """One run of :func:`cautions`: the brain alone, under that caution."""
+    caution, run = args
     # this process's BARN caution, which barn.one_run drives
-    barn.BARN_CAUTION = None if distance is None else Caution(distance=distance)
+    barn.BARN_CAUTION = caution
     return barn.one_run(run)
 
 
-def cautions() -> dict[str, dict]:
-    """The brain taught as the experiment teaches, alone under each caution of CAUTIONS."""
+def cautions(names: list[str]) -> dict[str, dict]:
+    """The brain taught as the experiment teaches, alone under each caution of CAUTIONS
+    ``names``."""
     with tempfile.TemporaryDirectory() as tmp:
         path = taught(next(iter(BRAINS)), tmp)
         runs = tuning_runs("cautious", path, CAUTION_RUNS)
-        jobs = [(d, run) for d in CAUTIONS.values() for run in runs]
+        jobs = [(CAUTIONS[name], run) for name in names for run in runs]
         with Pool(2) as pool:
             results = pool.map(cautious_run, jobs)
     n = len(runs)
-    return {name: rates(results[i * n : (i + 1) * n]) for i, name in enumerate(CAUTIONS)}
+    return {name: rates(results[i * n : (i + 1) * n]) for i, name in enumerate(names)}
 
 
 def window(name: str) -> dict:
@@ -264,11 +276,15 @@ def main() -> None:
     worlds = len(barn.TUNING_WORLDS)
     title = f"BARN's tuning split: {worlds} worlds x {RUNS} runs, taught on {len(TEACH)}"
     title += f" (seed {SEED})"
-    if args.guards or args.cautions:
-        kind = "guards" if args.guards else "cautions"
-        if args.cautions:
-            title = title.replace(f"x {RUNS} runs", f"x {CAUTION_RUNS} runs")
-        rows = {name: line(r) for name, r in (guarded() if args.guards else cautions()).items()}
+    if args.guards:
+        rows = {name: line(r) for name, r in guarded().items()}
+        report(rows, title, Path(f"results/bench/barn_tuning_guards-{SEED}.json"))
+        return
+    if args.cautions:
+        names = [n for n in CAUTIONS if not args.rows or any(w in n for w in args.rows)]
+        title = title.replace(f"x {RUNS} runs", f"x {CAUTION_RUNS} runs")
+        rows = {name: line(r) for name, r in cautions(names).items()}
+        kind = "cautions-rows" if args.rows else "cautions"
         report(rows, title, Path(f"results/bench/barn_tuning_{kind}-{SEED}.json"))
         return
     brains = [("brain", n) for n in BRAINS]

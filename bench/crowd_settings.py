@@ -18,8 +18,8 @@ reports the 30 m ``crowd`` corridor, which no choice has seen. Each row undoes o
 For the teachers the rows also give their own runs (driving, not teaching). The brain taught
 as the experiment teaches also drives behind the motor gate's innate veto
 (:class:`~dav.nav.guard.Guard`), at its defaults (1 s, 0.05 m) and at a shorter horizon and a
-wider margin, and alone with BARN's caution in the unfamiliar
-(:class:`~dav.nav.caution.Caution`). Reports collisions, passes and the longest stop over the
+wider margin, and alone with a caution in the unfamiliar at BARN's distance
+(:class:`~dav.nav.caution.Caution`, 0.6). Reports collisions, passes and the longest stop over the
 seeds. About 15 minutes on two cores; ``--seeds``, ``--minutes`` and ``--rows`` run more seeds,
 longer drives or some rows only.
 
@@ -98,7 +98,7 @@ VARIANTS = {
 }
 
 
-CAUTIOUS = "cautious beyond 0.6 (BARN's caution)"
+CAUTIOUS = "cautious beyond 0.6 (BARN's distance)"
 GUARDS = {  # name: the veto's settings, for the brain taught as the experiment teaches
     "behind the veto (1 s, 0.05 m)": {},
     "behind the veto (0.5 s, 0.05 m)": {"horizon": 0.5},
@@ -154,7 +154,7 @@ def job(args) -> dict:
                 brain, None, seed + 100, minutes, give_heading, Guard(**settings)
             )
         guarded[CAUTIOUS] = tuning_drive(
-            brain, None, seed + 100, minutes, give_heading, caution=Caution()
+            brain, None, seed + 100, minutes, give_heading, caution=Caution(distance=0.6)
         )
     return {"learned": learned, "teacher": alone, "guarded": guarded}
 

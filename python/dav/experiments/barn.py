@@ -14,10 +14,11 @@ obstacle, no wall) and builds it from the laser as it goes, as move_base's costm
 plans for the centre of a robot of the body's inscribed radius and the teacher's creep margin
 (:data:`PLANNED_RADIUS`, ``GridPlanner(inflation=...)``).
 Five drivers follow that planner: the learned navigator, the same brain slowing down where its
-context lies far from anything taught (``cautious``: :class:`~dav.nav.caution.Caution`), the
-same brain behind the motor gate's innate veto (``guarded``: :class:`~dav.nav.guard.Guard` at
-its horizon and margin, with the passing arc nearest to the brain's action when no primed
-action passes), the dynamic window baseline and the scripted teacher.
+context lies far from anything taught or its nearest lessons disagree on the turn (``cautious``:
+:class:`~dav.nav.caution.Caution`), the same brain behind the motor gate's innate veto
+(``guarded``: :class:`~dav.nav.guard.Guard` at its horizon and margin, with the passing arc
+nearest to the brain's action when no primed action passes), the dynamic window baseline and
+the scripted teacher.
 
 The learned navigator is taught as the learning-based entries of the benchmark are, on the 250
 worlds outside the test subset (:data:`TRAINING_WORLDS`; ``--quick``: 12 of them, one pass): in
@@ -86,8 +87,9 @@ PLANNED_RADIUS = JACKAL.footprint.width / 2 + BARN_TEACHER.creep_margin
 BARN_GUARD = Guard(JACKAL, nearest=True)  # the innate veto; when no primed action passes,
 # the passing arc nearest to the brain's (bench/barn_tuning.py --guards)
 # The brain driving alone slows down where its context lies farther than 0.6 from anything
-# taught, as it does before most of its collisions (bench/barn_tuning.py --cautions).
-BARN_CAUTION = Caution(distance=0.6)
+# taught, as it does before most of its collisions, and by half again where its 5 nearest
+# lessons turn both ways (bench/barn_tuning.py --cautions).
+BARN_CAUTION = Caution(distance=0.6, neighbours=5)
 
 
 def barn_world(index: int, folder: Path | None):

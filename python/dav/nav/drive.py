@@ -96,8 +96,9 @@ class Episode:
     innate veto, :class:`~dav.nav.guard.Guard`) replaces a brain's action whose arc would not
     stay clear by another primed context's, or stops; ``vetoed`` counts its vetoes. A
     ``caution`` (:class:`~dav.nav.caution.Caution`) slows a brain's action by how far its
-    context lies from the nearest taught one, before the guard or a teacher sees it (the
-    experiments give it only to drives without a teacher).
+    context lies from the nearest taught one, and where its nearest disagree on the turn,
+    before the guard or a teacher sees it (the experiments give it only to drives without a
+    teacher).
     """
 
     def __init__(
@@ -196,8 +197,10 @@ class Episode:
             x, z, attention = brain.features(result.scan, velocity, heading)
             action, primed = brain.decide(x) if self.values else (brain.act(x), [])
             if self.caution is not None and action is not None:
-                nearest = (primed or brain.primed(x, 1))[0]
-                action = self.caution(action, nearest.distance)
+                near = self.caution.neighbours
+                action = self.caution(
+                    action, primed if len(primed) >= near else brain.primed(x, near)
+                )
             if self.guard is not None and action is not None and imposed is None:
                 others = [p.y for p in (primed or brain.primed(x))]
                 action, vetoed = self.guard.release(
