@@ -128,11 +128,7 @@ GUARDS = {  # name: the veto's (horizon, margin, nearest)
 
 CAUTIONS = {  # name: the caution (None: the brain alone, as taught)
     "alone, no caution": None,
-    "cautious beyond 0.4": Caution(distance=0.4),
-    "cautious beyond 0.5": Caution(distance=0.5),
-    "cautious beyond 0.6": Caution(distance=0.6),
-    "cautious beyond 0.8": Caution(distance=0.8),
-    "cautious beyond 1.0": Caution(distance=1.0),
+    **{f"cautious beyond {d}": Caution(distance=d) for d in (0.4, 0.5, 0.6, 0.8, 1.0)},
     "cautious beyond 0.6, halved where 5 neighbours turn both ways (the experiment's)": Caution(
         distance=0.6, neighbours=5
     ),
