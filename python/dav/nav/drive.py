@@ -28,6 +28,9 @@ from dav.world.beacons import observe_beacons
 from dav.world.sim import Simulator
 
 
+GUARDED = 5  # the primed contexts whose actions the guard may release instead
+
+
 @dataclass
 class RunResult:
     success: bool
@@ -196,13 +199,15 @@ class Episode:
         else:
             x, z, attention = brain.features(result.scan, velocity, heading)
             action, primed = brain.decide(x) if self.values else (brain.act(x), [])
-            if self.caution is not None and action is not None:
-                near = self.caution.neighbours
-                action = self.caution(
-                    action, primed if len(primed) >= near else brain.primed(x, near)
-                )
-            if self.guard is not None and action is not None and imposed is None:
-                others = [p.y for p in (primed or brain.primed(x))]
+            cautious = self.caution is not None and action is not None
+            guarded = self.guard is not None and action is not None and imposed is None
+            # the primed contexts the caution and the guard look at, retrieved once for both
+            wanted = max(self.caution.neighbours if cautious else 0, GUARDED if guarded else 0)
+            nearby = primed if len(primed) >= wanted else brain.primed(x, wanted)
+            if cautious:
+                action = self.caution(action, nearby)
+            if guarded:
+                others = [p.y for p in nearby[:GUARDED]]
                 action, vetoed = self.guard.release(
                     [action, *others], scan, laser.bearings, laser.max_range, velocity
                 )
