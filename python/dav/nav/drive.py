@@ -27,7 +27,6 @@ from dav.nav.route import Route
 from dav.world.beacons import observe_beacons
 from dav.world.sim import Simulator
 
-
 GUARDED = 5  # the primed contexts whose actions the guard may release instead
 
 
