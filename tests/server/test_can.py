@@ -128,8 +128,10 @@ def test_a_joint_group_moves_its_joints_through_the_gateway_and_the_acus():
     try:
         target = np.array([0.1, -0.2, 0.3, 0.15, -0.3, 0.4, 0.2, 0.1])
         head.submit(target, 0.0)
-        deadline = time.monotonic() + 20.0  # ends on arrival; a loaded machine is slow
-        while time.monotonic() < deadline:
+        # The wait is in the plant's own time, which a loaded machine slows (periods slip rather
+        # than burst): 8 s, the eyes' slow pole Kp / B (2 rad/s) leaving exp(-16) of the step.
+        start, deadline = plant.time, time.monotonic() + 300.0
+        while plant.time < start + 8.0 and time.monotonic() < deadline:
             state = head.data.read()
             if state is not None and np.abs(state.value[0, 3:] - target[3:]).max() < 1e-3:
                 break

@@ -1,6 +1,7 @@
 """The teaching UI in a real browser: Debian's chromium driven by Playwright."""
 
 import os
+import re
 import shutil
 import socket
 import threading
@@ -128,22 +129,41 @@ def test_the_speed_chosen_is_the_speed_delivered(served, page):
     page.wait_for_function("window.davState() !== null && window.davState().speeds.length == 4")
     page.keyboard.press("3")  # 5x
     page.wait_for_function("window.davState().speed === 5", timeout=5000)
+    # Every tick runs 5 cycles: the simulated clock moves 0.5 s from one state to the next.
+    steps = page.evaluate(
+        "new Promise(done => { const seen = [window.davState().t], end = performance.now() + 2e4;"
+        " const look = () => { const t = window.davState().t;"
+        " if (t !== seen[seen.length - 1]) seen.push(t);"
+        " if (seen.length > 20 || performance.now() > end)"
+        " done(seen.slice(1).map((t, i) => t - seen[i]));"
+        " else requestAnimationFrame(look); }; look(); })"
+    )
+    assert min(steps) == pytest.approx(0.5)  # 5x, not 3x (0.3) and not 10x (1.0)
+    assert all(abs(s / 0.5 - round(s / 0.5)) < 1e-6 for s in steps)  # a missed state: 1.0
+    # On the wall clock, at most 5x (ticks on deadlines never burst), and the page reports what
+    # is delivered: a loaded machine delivers less than asked, and says so.
     t0, w0 = page.evaluate("[window.davState().t, performance.now()]")
-    page.wait_for_function(f"window.davState().t > {t0} + 10", timeout=10000)
+    page.wait_for_function(f"window.davState().t > {t0} + 10", timeout=30000)
     t1, w1 = page.evaluate("[window.davState().t, performance.now()]")
     rate = (t1 - t0) / ((w1 - w0) / 1000)
-    assert 4.0 < rate < 6.0  # 5x asked, 5x delivered (not 3x, not 10x)
-    delivered = page.evaluate("window.davState().delivered")
-    assert 4.0 < delivered < 6.0
-    assert "delivered" in page.locator("#delivered").text_content()
-    # An imposed action holds half a second of wall-clock time even at 5x: 2.5 s simulated.
+    assert rate < 6.0
+    shown = re.fullmatch(r"\(delivered ([0-9.]+)x\)", page.locator("#delivered").text_content())
+    assert shown and 0.6 * rate < float(shown[1]) < 6.0
+    # An imposed action holds half a second of wall-clock time even at 5x (2.5 s simulated
+    # when 5x is delivered); a hold of 0.5 s of simulated time would end within 0.1 s.
+    page.evaluate(
+        "() => { window.hold = new Promise(done => { let on = null; const end = performance.now() + 2e4;"
+        " const look = () => { const s = window.davState().source;"
+        " if (on === null && s === 'person') on = performance.now();"
+        " if (on !== null && s !== 'person' || performance.now() > end)"
+        " done(on === null ? 0 : performance.now() - on);"
+        " else requestAnimationFrame(look); }; look(); }); }"
+    )
     box = page.locator("#laser").bounding_box()
     cx, cy = page.evaluate("window.davToCanvas(2.0, 0.0)")
     page.mouse.click(box["x"] + cx, box["y"] + cy)
-    page.wait_for_function("window.davState().source === 'person'", timeout=5000)
-    t_on = page.evaluate("window.davState().t")
-    page.wait_for_function("window.davState().source !== 'person'", timeout=5000)
-    assert page.evaluate("window.davState().t") - t_on > 1.5
+    held = page.evaluate("window.hold")
+    assert held > 350  # ms: the hold's 500, less a tick (the state comes every 100 ms)
 
 
 @pytest.mark.parametrize("size", [(1280, 720), (1920, 1080)])
