@@ -1,7 +1,7 @@
 """How the crowd experiment's teacher and brain were chosen: an ablation on its tuning split.
 
 The tuning split of the crowd experiment (issue 13): a brain is taught in ``tuning-crowd`` as
-``dav experiment crowd`` teaches it (4,655 corrections, teaching seeds 100-102), then drives
+``dav experiment crowd`` teaches it (9,310 corrections, teaching seeds 100-102), then drives
 10 simulated minutes in the same corridor from halfway along it, facing back (simulator seeds
 200-202), a start no teaching visit had at that moment of the walkers' rounds; the experiment
 reports the 30 m ``crowd`` corridor, which no choice has seen. Each row undoes one choice:
@@ -13,7 +13,7 @@ reports the 30 m ``crowd`` corridor, which no choice has seen. Each row undoes o
 * an arc that brings the teacher no nearer to anything is safe inside its margin (undone: the
   plain oracle, which neither tracks nor has that rule);
 * the brain senses its scan as ranges (instead: as nearness 1/r, as BARN's brain does);
-* it is taught 4,655 corrections, the thesis's count (instead: twice as many).
+* it is taught 9,310 corrections, twice the thesis's count (instead: the thesis's 4,655).
 
 For the teachers the rows also give their own runs (driving, not teaching). The brain taught
 as the experiment teaches also drives behind the motor gate's innate veto
@@ -46,6 +46,7 @@ from _report import report  # noqa: E402
 from dav.experiments.crowd import (  # noqa: E402
     SAMPLES,
     TEACHING_WORLD,
+    THESIS_SAMPLES,
     Watch,
     corridor_route,
     passes,
@@ -94,7 +95,7 @@ VARIANTS = {
     "teacher yields to tracked walkers (1 s)": Row(tracking),
     "plain oracle teaches": Row(plain),
     "brain senses nearness 1/r": Row(nearness=1.0),
-    "taught twice as many corrections (9,310)": Row(samples=2 * SAMPLES),
+    "taught the thesis's 4,655 corrections": Row(samples=THESIS_SAMPLES),
 }
 
 

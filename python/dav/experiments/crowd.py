@@ -8,7 +8,8 @@ teacher and, in its context, to the brain. The brain (attention at T, nearest-pr
 (:func:`~dav.nav.presets.crowd_teacher`, which leaves a person who stopped beside it; its
 tracking of walkers, to yield to them, is off for teaching, as the tuning split chose) in the
 crowd's own teaching and tuning corridor, ``tuning-crowd`` (24 m, six other walkers), until it
-has 4,655 corrections, as many as the thesis's Dav (2,000 with ``--quick``). "The testing
+has 9,310 corrections, twice the thesis's Dav's 4,655, as the tuning split chose (2,000 with
+``--quick``). "The testing
 scenarios were not the same as the training scenarios": it then wanders ``crowd`` (30 m, eight
 walkers both ways in two lanes, who wait when the robot is in their way) for 30 simulated
 minutes (3 with ``--quick``),
@@ -44,7 +45,8 @@ from dav.world.draw import draw_trajectory, draw_world
 from dav.world.sim import Simulator
 
 END = 2.0  # m: a pass ends within this distance of the corridor's far end
-SAMPLES = 4655  # corrections the thesis's Dav was taught for Example 2 (5.5.2)
+THESIS_SAMPLES = 4655  # corrections the thesis's Dav was taught for Example 2 (5.5.2)
+SAMPLES = 2 * THESIS_SAMPLES  # corrections taught here: the tuning split's choice
 VISIT = 3000  # cycles of a teaching visit (5 minutes)
 TEACHING_WORLD = "tuning-crowd"
 TRACKING = 1.0  # s a walker's way is kept clear by the tracking teacher, driving alone
