@@ -152,7 +152,8 @@ def test_the_speed_chosen_is_the_speed_delivered(served, page):
     # An imposed action holds half a second of wall-clock time even at 5x (2.5 s simulated
     # when 5x is delivered); a hold of 0.5 s of simulated time would end within 0.1 s.
     page.evaluate(
-        "() => { window.hold = new Promise(done => { let on = null; const end = performance.now() + 2e4;"
+        "() => { window.hold = new Promise(done => {"
+        " let on = null; const end = performance.now() + 2e4;"
         " const look = () => { const s = window.davState().source;"
         " if (on === null && s === 'person') on = performance.now();"
         " if (on !== null && s !== 'person' || performance.now() > end)"

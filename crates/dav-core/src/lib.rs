@@ -8,6 +8,7 @@
 //! * [`geometry`]: segment index, laser ray casting, footprint collision (the world).
 //! * [`kinematic`]: the simulator's kinematic base (one control step among walls and people).
 //! * [`planner`]: grid planning with local re-planning (thesis 5.3.3-5.3.4).
+//! * [`teacher`]: the scripted teacher's choice among arcs (thesis 5.4, 5.6).
 //! * [`ihdr`]: incremental hierarchical discriminant regression (thesis 3.5.3, appendix A).
 
 pub mod amnesic;
@@ -20,6 +21,7 @@ pub mod ihdr;
 pub mod kinematic;
 pub mod linalg;
 pub mod planner;
+pub mod teacher;
 
 /// Every failure a caller can cause; the bindings turn each into a Python `ValueError`.
 #[derive(Debug, thiserror::Error)]

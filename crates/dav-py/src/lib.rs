@@ -13,6 +13,7 @@ use dav_core::geometry::SegmentIndex;
 use dav_core::ihdr::{IhdrParams, LeafModel, Tree};
 use dav_core::kinematic::{Base, Motion};
 use dav_core::planner::{CostToGo, Grid};
+use dav_core::teacher::Teacher;
 use dav_core::Error;
 use numpy::{
     PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
@@ -493,6 +494,100 @@ fn arc_clearance<'py>(
     Ok((free.to_pyarray(py), least.to_pyarray(py)))
 }
 
+/// The scripted teacher's choice among arcs (`dav_core::teacher`), its settings fixed.
+#[pyclass(module = "dav._core")]
+struct TeacherCore {
+    teacher: Teacher,
+}
+
+#[pymethods]
+impl TeacherCore {
+    /// `fan`: the arcs forward, rows (v, omega); `footprint`: half length and width;
+    /// `limits`: (m/s^2, rad/s^2); `speeds`: (v_max, omega_max); `creep_margin`: None for
+    /// the cycle's least clearance at every speed.
+    #[new]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        fan: PyReadonlyArray2<'_, f64>,
+        footprint: [f64; 2],
+        horizon: f64,
+        limits: [f64; 2],
+        speeds: [f64; 2],
+        look_ahead: f64,
+        slow_clearance: f64,
+        speed_step: f64,
+        creep_margin: Option<f64>,
+        turn_to_heading: bool,
+    ) -> PyResult<Self> {
+        let check = ArcCheck {
+            half_length: footprint[0],
+            half_width: footprint[1],
+            horizon,
+            dt: 0.2,
+            start: [0.0, 0.0],
+            limits,
+            cap: dav_core::teacher::CLEARANCE_CAP,
+        };
+        check.validate().map_err(err)?;
+        for (name, v) in [
+            ("v_max", speeds[0]),
+            ("omega_max", speeds[1]),
+            ("slow_clearance", slow_clearance),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(PyValueError::new_err(format!(
+                    "{name} must be > 0, got {v}"
+                )));
+            }
+        }
+        let fan = rows::<2>(&fan, "fan")?;
+        if fan.is_empty() {
+            return Err(PyValueError::new_err("the fan has no arc forward"));
+        }
+        Ok(TeacherCore {
+            teacher: Teacher {
+                check,
+                fan,
+                v_max: speeds[0],
+                omega_max: speeds[1],
+                look_ahead,
+                slow_clearance,
+                speed_step,
+                creep_margin,
+                turn_to_heading,
+            },
+        })
+    }
+
+    /// The command (v, omega) for `points` to keep `least` clear of, the scan, `heading`
+    /// and `velocity`, and whether `extra` (checked with the fan) is safe (None without).
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (points, ranges, bearings, heading, velocity, least, extra=None))]
+    fn choose(
+        &self,
+        points: PyReadonlyArray2<'_, f64>,
+        ranges: PyReadonlyArray1<'_, f64>,
+        bearings: PyReadonlyArray1<'_, f64>,
+        heading: f64,
+        velocity: [f64; 2],
+        least: f64,
+        extra: Option<[f64; 2]>,
+    ) -> PyResult<([f64; 2], Option<bool>)> {
+        let points = rows::<2>(&points, "points")?;
+        let (ranges, bearings) = (slice1(&ranges, "ranges")?, slice1(&bearings, "bearings")?);
+        if ranges.len() != bearings.len() || ranges.is_empty() {
+            return Err(PyValueError::new_err(format!(
+                "ranges and bearings must have one length > 0, got {} and {}",
+                ranges.len(),
+                bearings.len()
+            )));
+        }
+        let choice =
+            (self.teacher).choose(&points, ranges, bearings, heading, velocity, least, extra);
+        Ok((choice.action, choice.extra_safe))
+    }
+}
+
 /// Wall and obstacle segments with a uniform-grid index (laser and collision queries).
 #[pyclass(module = "dav._core")]
 struct SegmentIndexCore {
@@ -896,6 +991,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<CrowdCore>()?;
     m.add_class::<KinematicBaseCore>()?;
     m.add_class::<GridPlannerCore>()?;
+    m.add_class::<TeacherCore>()?;
+    m.add("TEACHER_CLEARANCE_CAP", dav_core::teacher::CLEARANCE_CAP)?;
     body::register(m)?;
     Ok(())
 }
