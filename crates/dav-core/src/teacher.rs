@@ -221,68 +221,40 @@ mod tests {
         }
     }
 
-    /// A scan of 181 beams over the front half, every range `r(bearing)`.
-    fn scan(r: impl Fn(f64) -> f64) -> (Vec<f64>, Vec<f64>, Vec<[f64; 2]>) {
+    /// The choice from rest, keeping 0.2 m, in a scan of 181 beams over the front half of
+    /// ranges `r(bearing)`.
+    fn choose(r: impl Fn(f64) -> f64, heading: f64, extra: Option<[f64; 2]>) -> Choice {
         let bearings: Vec<f64> = (0..181)
             .map(|k| -PI / 2.0 + PI * k as f64 / 180.0)
             .collect();
         let ranges: Vec<f64> = bearings.iter().map(|&b| r(b)).collect();
-        let points = (ranges.iter().zip(&bearings))
+        let points: Vec<[f64; 2]> = (ranges.iter().zip(&bearings))
             .map(|(r, b)| [r * b.cos(), r * b.sin()])
             .collect();
-        (ranges, bearings, points)
+        teacher().choose(&points, &ranges, &bearings, heading, [0.0, 0.0], 0.2, extra)
     }
 
     #[test]
     fn in_the_open_it_drives_at_full_speed_towards_the_heading() {
-        let t = teacher();
-        let (ranges, bearings, points) = scan(|_| 20.0);
-        let choice = t.choose(&points, &ranges, &bearings, 0.0, [0.0, 0.0], 0.2, None);
-        assert_eq!(choice.action, [1.0, 0.0]);
+        assert_eq!(choose(|_| 20.0, 0.0, None).action, [1.0, 0.0]);
         // a heading of pi/4: slowed to 0.5 m/s, turning at the fan's rate nearest pi/4 / 1 s
-        let choice = t.choose(&points, &ranges, &bearings, PI / 4.0, [0.0, 0.0], 0.2, None);
-        assert_eq!(choice.action[0], 0.5);
-        assert!(
-            (choice.action[1] - PI / 4.0).abs() < 1e-12,
-            "{:?}",
-            choice.action
-        );
+        let [v, w] = choose(|_| 20.0, PI / 4.0, None).action;
+        assert_eq!(v, 0.5);
+        assert!((w - PI / 4.0).abs() < 1e-12, "{w}");
     }
 
     #[test]
     fn a_wall_ahead_boxes_it_in_and_it_turns_to_the_open_side() {
-        let t = teacher();
         // a wall 0.6 m ahead, farther on the right than on the left
-        let (ranges, bearings, points) = scan(|b| {
-            let r = 0.6 / b.cos().max(1e-3);
-            r.min(if b < 0.0 { 3.0 } else { 1.0 })
-        });
-        let choice = t.choose(
-            &points,
-            &ranges,
-            &bearings,
-            0.0,
-            [0.0, 0.0],
-            0.2,
-            Some([0.5, 0.0]),
-        );
+        let wall = |b: f64| (0.6 / b.cos().max(1e-3)).min(if b < 0.0 { 3.0 } else { 1.0 });
+        let choice = choose(wall, 0.0, Some([0.5, 0.0]));
         assert_eq!(choice.action, [0.0, -PI / 2.0]);
         assert_eq!(choice.extra_safe, Some(false));
     }
 
     #[test]
     fn the_robots_own_arc_is_safe_where_the_fans_are() {
-        let t = teacher();
-        let (ranges, bearings, points) = scan(|_| 20.0);
-        let choice = t.choose(
-            &points,
-            &ranges,
-            &bearings,
-            0.0,
-            [0.0, 0.0],
-            0.2,
-            Some([0.3, 0.1]),
-        );
+        let choice = choose(|_| 20.0, 0.0, Some([0.3, 0.1]));
         assert_eq!(choice.extra_safe, Some(true));
         assert_eq!(choice.action, [1.0, 0.0]);
     }
