@@ -20,8 +20,8 @@ as the experiment teaches also drives behind the motor gate's innate veto
 (:class:`~dav.nav.guard.Guard`), at its defaults (1 s, 0.05 m) and at a shorter horizon and a
 wider margin, and alone with a caution in the unfamiliar at BARN's distance
 (:class:`~dav.nav.caution.Caution`, 0.6). Reports collisions, passes and the longest stop over the
-seeds. About 15 minutes on two cores; ``--seeds``, ``--minutes`` and ``--rows`` run more seeds,
-longer drives or some rows only.
+seeds. About 15 minutes on two cores (timed when the experiment taught 4,655 corrections);
+``--seeds``, ``--minutes`` and ``--rows`` run more seeds, longer drives or some rows only.
 
     python bench/crowd_settings.py [--seeds 5] [--minutes 30] [--rows NAME ...]
 """
