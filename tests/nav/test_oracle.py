@@ -136,3 +136,24 @@ def test_its_choice_is_the_best_safe_arc_of_the_whole_fan_checked_in_full():
                 assert math.copysign(1.0, action[1]) == math.copysign(1.0, heading)
             kinds.add("held back" if safe.any() else "boxed in")
     assert kinds == {"moves", "held back", "boxed in"}  # every branch is exercised
+
+
+def test_bad_settings_and_scans_are_named_in_one_line():
+    with pytest.raises(ValueError, match="horizon must be > 0, got 0"):
+        Oracle(horizon=0.0)
+    with pytest.raises(ValueError, match="slow_clearance must be > 0, got -1"):
+        Oracle(slow_clearance=-1.0)
+    with pytest.raises(ValueError, match="ranges and bearings must have one length > 0, got 0"):
+        Oracle().action(np.array([]), np.array([]), 30.0, 0.0)  # a scan with no beam
+
+
+def test_a_teacher_sent_to_another_process_chooses_as_before():
+    import pickle
+
+    ranges = np.where(BEARINGS > 0, 0.6, 0.9) / np.maximum(np.cos(BEARINGS), 0.2)
+    oracle = Oracle(margin=0.15, turn_to_heading=False)
+    copy = pickle.loads(pickle.dumps(oracle))
+    assert copy == oracle  # the dataclass's fields; the core is rebuilt from them
+    for heading in (-1.0, 0.0, 0.7):
+        assert np.array_equal(copy.action(ranges, BEARINGS, 30.0, heading),
+                              oracle.action(ranges, BEARINGS, 30.0, heading))  # fmt: skip
