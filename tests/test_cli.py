@@ -191,6 +191,25 @@ def test_experiment_barn_quick(tmp_path):
     assert 0 < m["held_stands"] < 0.1
 
 
+def test_a_taught_brain_is_loaded_once_and_driving_leaves_it_as_it_was(tmp_path):
+    from dav.experiments import barn
+    from dav.nav import presets
+
+    brain = barn.teach_on_worlds(presets.goal_brain(nearness=barn.NEARNESS), [1], passes=1, seed=3)
+    path = tmp_path / "brain.dav"
+    brain.save(path)
+    loaded = barn.taught_brain(path)
+    for driver in ("learned", "cautious", "guarded"):  # each run loads it, as the workers do
+        barn.one_run((1, 0, driver, path, 5, None))
+        assert barn.taught_brain(path) is loaded
+    loaded.save(tmp_path / "after.dav")
+    assert (tmp_path / "after.dav").read_bytes() == path.read_bytes()
+    brain.learn_one(np.full(len(brain.context.range_mean), 2.0), (0.5, 0.0), 0.0, (0.5, 0.1))
+    brain.save(path)  # saved again: loaded again
+    assert barn.taught_brain(path) is not loaded
+    assert barn.taught_brain(path).samples == loaded.samples + 1
+
+
 def test_barn_robots_start_with_an_empty_map_and_learn_it_from_the_laser():
     from dav.experiments.barn import laser_planner
     from dav.world import load_world

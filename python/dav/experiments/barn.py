@@ -37,7 +37,9 @@ distance) were chosen by
 from __future__ import annotations
 
 import csv
+import functools
 import math
+import os
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -171,6 +173,19 @@ def teach_on_worlds(
     return brain
 
 
+@functools.lru_cache(maxsize=1)
+def _loaded(path: str, stamp: tuple[int, int]) -> Brain:
+    return Brain.load(path)
+
+
+def taught_brain(path) -> Brain:
+    """The brain saved at ``path``, loaded once a process for all its runs (loading one of 250
+    worlds' lessons costs more than a run): a drive without a teacher leaves it as it was.
+    ``stamp`` (the file's time and size) makes a file saved again load again."""
+    info = os.stat(path)
+    return _loaded(str(path), (info.st_mtime_ns, info.st_size))
+
+
 def one_run(args) -> dict:
     index, run, driver, brain_path, seed, folder = args
     world = barn_world(index, folder)
@@ -183,7 +198,7 @@ def one_run(args) -> dict:
     elif driver == "oracle":
         controller = BARN_TEACHER
     else:
-        brain = Brain.load(brain_path)
+        brain = taught_brain(brain_path)
         guard = BARN_GUARD if driver == "guarded" else None
         caution = BARN_CAUTION if driver == "cautious" else None
     r = drive(
