@@ -7,9 +7,9 @@ import pytest
 
 from dav import _core
 from dav.nav import presets
-from dav.nav.planner import CostWeights, GridPlanner, HeadingSmoother, repulsion
+from dav.nav.planner import CostWeights, GridPlanner, HeadingSmoother, inflated, repulsion
 from dav.world import parse_world
-from dav.world.grid import rasterise
+from dav.world.grid import OccupancyGrid, rasterise
 from dav.world.laser import Laser
 from dav.world.robot import RobotSpec
 from dav.world.sim import Simulator
@@ -281,3 +281,25 @@ def test_from_a_cell_the_inflation_blocks_the_heading_leads_out_towards_the_goal
     walled = GridPlanner(OccupancyGrid(occ, 0.1), inflation=0.3)
     walled.plan((5.5, 3.05))
     assert walled.heading((1.0, 1.0, 0.0)) is None
+
+
+def test_costs_updated_cell_by_cell_are_those_of_the_whole_grid_convolved():
+    # What the laser marks adds its disks to V(x) and to the cells never entered; the same as
+    # convolving the whole grid again (an FFT), with cells marked twice and at the borders.
+    rng = np.random.default_rng(3)
+    for _ in range(40):
+        shape = tuple(rng.integers(5, 50, 2))
+        weights = CostWeights(delta=0.05, repulse_radius=rng.uniform(0.05, 1.2))
+        inflation = rng.choice([0.0, 0.05, 0.265, 0.4])
+        grid = OccupancyGrid(rng.random(shape) < 0.03, 0.1, (0.0, 0.0))
+        planner = GridPlanner(grid, weights, inflation=inflation)
+        for _ in range(4):
+            rows, cols = rng.integers(0, shape[0], 12), rng.integers(0, shape[1], 12)
+            rows[1], cols[1] = rows[0], cols[0]  # one cell seen by two beams
+            new = ~planner.grid.occupied[rows, cols]
+            planner._occupy(rows[new], cols[new])
+            occupied = planner.grid.occupied
+            assert np.array_equal(
+                planner._cost(), occupied + 0.05 * repulsion(occupied, weights.repulse_radius / 0.1)
+            )
+            assert np.array_equal(planner.blocked, inflated(occupied, inflation / 0.1))

@@ -66,6 +66,25 @@ fn step_len(d: usize) -> f64 {
     }
 }
 
+/// Costs and flags for every cell of an `ny` x `nx` grid, the costs finite and >= 0.
+fn check_cells(nx: usize, ny: usize, cell_cost: &[f64], blocked: &[bool]) -> Result<(), Error> {
+    if cell_cost.len() != nx * ny || blocked.len() != nx * ny {
+        return Err(Error::Shape(format!(
+            "a {ny} x {nx} grid needs {} costs and flags, got {} and {}",
+            nx * ny,
+            cell_cost.len(),
+            blocked.len()
+        )));
+    }
+    if let Some(i) = cell_cost.iter().position(|c| !(c.is_finite() && *c >= 0.0)) {
+        return Err(Error::NonFinite(format!(
+            "cell cost {i} = {} (costs must be finite and >= 0)",
+            cell_cost[i]
+        )));
+    }
+    Ok(())
+}
+
 impl Grid {
     pub fn new(
         nx: usize,
@@ -75,20 +94,7 @@ impl Grid {
         beta: f64,
         gamma: f64,
     ) -> Result<Self, Error> {
-        if cell_cost.len() != nx * ny || blocked.len() != nx * ny {
-            return Err(Error::Shape(format!(
-                "a {ny} x {nx} grid needs {} costs and flags, got {} and {}",
-                nx * ny,
-                cell_cost.len(),
-                blocked.len()
-            )));
-        }
-        if let Some(i) = cell_cost.iter().position(|c| !(c.is_finite() && *c >= 0.0)) {
-            return Err(Error::NonFinite(format!(
-                "cell cost {i} = {} (costs must be finite and >= 0)",
-                cell_cost[i]
-            )));
-        }
+        check_cells(nx, ny, &cell_cost, &blocked)?;
         for (name, v) in [("beta", beta), ("gamma", gamma)] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(Error::InvalidParameter(format!(
@@ -105,14 +111,39 @@ impl Grid {
             gamma,
             incoming: Vec::new(),
         };
-        grid.incoming = (0..nx * ny)
-            .map(|cell| {
-                (0..8)
-                    .filter(|&d| grid.from(cell, d).is_some())
-                    .fold(0u8, |m, d| m | (1 << d))
-            })
-            .collect();
+        grid.incoming = (0..nx * ny).map(|cell| grid.incoming_of(cell)).collect();
         Ok(grid)
+    }
+
+    /// The directions of the allowed steps into `cell`, as bits. A step depends only on the
+    /// cells it leaves and enters and, for a diagonal, the two beside it: all within one cell
+    /// of where it arrives.
+    fn incoming_of(&self, cell: usize) -> u8 {
+        (0..8)
+            .filter(|&d| self.from(cell, d).is_some())
+            .fold(0u8, |m, d| m | (1 << d))
+    }
+
+    /// New costs and blocked cells (the same shape); the plan is the caller's to redo. The
+    /// steps into a cell are recomputed only within one cell of a cell whose flag changed
+    /// (see `incoming_of`), which is what a full rebuild would give.
+    pub fn update(&mut self, cell_cost: Vec<f64>, blocked: Vec<bool>) -> Result<(), Error> {
+        let (nx, ny) = (self.nx, self.ny);
+        check_cells(nx, ny, &cell_cost, &blocked)?;
+        let changed: Vec<usize> = (0..nx * ny)
+            .filter(|&i| self.blocked[i] != blocked[i])
+            .collect();
+        self.cell_cost = cell_cost;
+        self.blocked = blocked;
+        for i in changed {
+            let (c, r) = (i % nx, i / nx);
+            for rr in r.saturating_sub(1)..=(r + 1).min(ny - 1) {
+                for cc in c.saturating_sub(1)..=(c + 1).min(nx - 1) {
+                    self.incoming[rr * nx + cc] = self.incoming_of(rr * nx + cc);
+                }
+            }
+        }
+        Ok(())
     }
 
     fn per_cell(&self) -> usize {
@@ -404,6 +435,28 @@ mod tests {
             blocked[b] = true;
         }
         Grid::new(nx, ny, vec![0.0; nx * ny], blocked, beta, gamma).unwrap()
+    }
+
+    #[test]
+    fn an_update_steps_as_a_grid_built_afresh() {
+        let (nx, ny) = (9, 7);
+        let mut g = grid(nx, ny, &[10, 11, 30], 1.0, 0.5);
+        for blocked_cells in [vec![10, 11, 12, 40], vec![0, 8, 62, 40], vec![]] {
+            let mut blocked = vec![false; nx * ny];
+            for &b in &blocked_cells {
+                blocked[b] = true;
+            }
+            let cost: Vec<f64> = (0..nx * ny).map(|i| (i % 5) as f64).collect();
+            g.update(cost.clone(), blocked.clone()).unwrap();
+            let fresh = Grid::new(nx, ny, cost, blocked, 1.0, 0.5).unwrap();
+            assert_eq!(g.incoming, fresh.incoming, "{blocked_cells:?}");
+            assert_eq!(g.cell_cost, fresh.cell_cost);
+        }
+        let bad = g.update(vec![-1.0; nx * ny], vec![false; nx * ny]);
+        assert!(bad
+            .unwrap_err()
+            .to_string()
+            .contains("costs must be finite and >= 0"));
     }
 
     #[test]

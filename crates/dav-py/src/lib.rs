@@ -914,12 +914,16 @@ impl GridPlannerCore {
         cell_cost: PyReadonlyArray2<'_, f64>,
         blocked: PyReadonlyArray2<'_, bool>,
     ) -> PyResult<()> {
-        let fresh = GridPlannerCore::new(cell_cost, blocked, self.grid.beta, self.grid.gamma)?;
-        if (fresh.grid.nx, fresh.grid.ny) != (self.grid.nx, self.grid.ny) {
+        let shape = cell_cost.shape();
+        if blocked.shape() != shape || [shape[0], shape[1]] != [self.grid.ny, self.grid.nx] {
             return Err(PyValueError::new_err("the grid's shape cannot change"));
         }
-        self.grid = fresh.grid;
-        Ok(())
+        let blocked = blocked
+            .as_slice()
+            .map_err(|_| PyValueError::new_err("blocked must be C-contiguous"))?
+            .to_vec();
+        let cost = slice2(&cell_cost, "cell_cost")?.to_vec();
+        self.grid.update(cost, blocked).map_err(err)
     }
 
     /// Algorithm 1 inside the mask (the laser envelope).

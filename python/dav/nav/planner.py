@@ -47,14 +47,37 @@ class CostWeights:
                 raise ValueError(f"CostWeights.{name} must be finite and >= 0, got {v}")
 
 
-def repulsion(occupied: np.ndarray, radius_cells: float) -> np.ndarray:
-    """V(x): the occupied cells within the radius of each cell (eq. 5.13)."""
+def disk(radius_cells: float) -> np.ndarray:
+    """The (row, col) offsets of the cells whose centres lie within the radius of a cell's
+    (none below one cell: no neighbour's centre is that near, and the cell itself is left to
+    the caller)."""
     r = int(math.floor(radius_cells))
     if r < 1:
-        return np.zeros(occupied.shape)
+        return np.empty((0, 2), dtype=np.intp)
     yy, xx = np.mgrid[-r : r + 1, -r : r + 1]
-    disk = ((xx**2 + yy**2) <= radius_cells**2).astype(np.float64)
-    return np.rint(fftconvolve(occupied.astype(np.float64), disk, mode="same"))
+    inside = (xx**2 + yy**2) <= radius_cells**2
+    return np.column_stack([yy[inside], xx[inside]])
+
+
+def repulsion(occupied: np.ndarray, radius_cells: float) -> np.ndarray:
+    """V(x): the occupied cells within the radius of each cell (eq. 5.13)."""
+    offsets = disk(radius_cells)
+    if not len(offsets):
+        return np.zeros(occupied.shape)
+    r = int(math.floor(radius_cells))
+    kernel = np.zeros((2 * r + 1, 2 * r + 1))
+    kernel[offsets[:, 0] + r, offsets[:, 1] + r] = 1.0
+    return np.rint(fftconvolve(occupied.astype(np.float64), kernel, mode="same"))
+
+
+def stamped(shape, rows: np.ndarray, cols: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """How many of the cells (rows, cols) have each cell of the grid within ``offsets`` of
+    them: :func:`repulsion` of those cells alone, by counting (exact, and cheap for a few)."""
+    rr = rows[:, None] + offsets[:, 0]
+    cc = cols[:, None] + offsets[:, 1]
+    ok = (rr >= 0) & (rr < shape[0]) & (cc >= 0) & (cc < shape[1])
+    flat = rr[ok] * shape[1] + cc[ok]
+    return np.bincount(flat, minlength=shape[0] * shape[1]).reshape(shape)
 
 
 def inflated(occupied: np.ndarray, radius_cells: float) -> np.ndarray:
@@ -81,6 +104,9 @@ class GridPlanner:
         self.grid = OccupancyGrid(grid.occupied.copy(), grid.resolution, grid.origin)
         self.weights = weights or CostWeights()
         self.inflation = inflation
+        res = grid.resolution
+        self._repulse = disk(self.weights.repulse_radius / res) if self.weights.delta > 0 else None
+        self._inflate = disk(self.inflation / res)
         cost, self.blocked = self.cell_costs()
         self.core = _core.GridPlannerCore(
             cost, self.blocked, self.weights.beta * grid.resolution, self.weights.gamma
@@ -88,12 +114,34 @@ class GridPlanner:
         self.goal: tuple[int, int] | None = None
 
     def cell_costs(self) -> tuple[np.ndarray, np.ndarray]:
+        """(c(x) + delta V(x) of eq. 5.13, the cells never entered) of the whole grid; the
+        repulsion is kept, for :meth:`_occupy` to add to."""
         w, occ = self.weights, self.grid.occupied
-        cost = w.alpha * occ.astype(np.float64)
         if w.delta > 0:
-            cost = cost + w.delta * repulsion(occ, w.repulse_radius / self.grid.resolution)
+            self._repelled = repulsion(occ, w.repulse_radius / self.grid.resolution)
         blocked = inflated(occ, self.inflation / self.grid.resolution)
-        return np.ascontiguousarray(cost), np.ascontiguousarray(blocked)
+        return self._cost(), np.ascontiguousarray(blocked)
+
+    def _cost(self) -> np.ndarray:
+        w = self.weights
+        cost = w.alpha * self.grid.occupied.astype(np.float64)
+        if w.delta > 0:
+            cost = cost + w.delta * self._repelled
+        return np.ascontiguousarray(cost)
+
+    def _occupy(self, rows: np.ndarray, cols: np.ndarray) -> None:
+        """Marks free cells occupied and updates the costs around them only: V(x) counts, and
+        the cells never entered are a union, so each new cell adds its disk to both (what
+        :meth:`cell_costs` would give, without convolving the whole grid at every scan)."""
+        shape = self.grid.shape
+        rows, cols = np.divmod(np.unique(rows * shape[1] + cols), shape[1])  # once each
+        self.grid.occupied[rows, cols] = True
+        if self._repulse is not None:
+            self._repelled = self._repelled + stamped(shape, rows, cols, self._repulse)
+        self.blocked[rows, cols] = True
+        if len(self._inflate):
+            self.blocked |= stamped(shape, rows, cols, self._inflate) > 0
+        self.core.update(self._cost(), self.blocked)
 
     def cell(self, xy) -> tuple[int, int]:
         row, col = self.grid.cell_of(np.asarray(xy, dtype=np.float64)[:2])
@@ -181,9 +229,7 @@ class GridPlanner:
             new &= ~((rows == self.goal[0]) & (cols == self.goal[1]))
         count = int(np.count_nonzero(new))
         if count:
-            self.grid.occupied[rows[new], cols[new]] = True
-            cost, self.blocked = self.cell_costs()
-            self.core.update(cost, self.blocked)
+            self._occupy(rows[new], cols[new])
         return count
 
     def envelope(self, pose, ranges: np.ndarray, bearings: np.ndarray, scope: float) -> np.ndarray:
