@@ -48,9 +48,8 @@ class CostWeights:
 
 
 def disk(radius_cells: float) -> np.ndarray:
-    """The (row, col) offsets of the cells whose centres lie within the radius of a cell's
-    (none below one cell: no neighbour's centre is that near, and the cell itself is left to
-    the caller)."""
+    """The (row, col) offsets of the cells whose centres lie within the radius of a cell's,
+    the cell's own included; none below one cell (no neighbour's centre is that near)."""
     r = int(math.floor(radius_cells))
     if r < 1:
         return np.empty((0, 2), dtype=np.intp)
