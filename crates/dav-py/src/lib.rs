@@ -49,6 +49,12 @@ fn slice2<'a>(a: &'a PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<&'a [f64
         .map_err(|_| PyValueError::new_err(format!("{what} must be C-contiguous")))
 }
 
+fn flags(a: &PyReadonlyArray2<'_, bool>, what: &str) -> PyResult<Vec<bool>> {
+    Ok(a.as_slice()
+        .map_err(|_| PyValueError::new_err(format!("{what} must be C-contiguous")))?
+        .to_vec())
+}
+
 fn schedule(n1: f64, n2: f64, b: f64, d: f64) -> PyResult<Amnesic> {
     Amnesic::new(n1, n2, b, d).map_err(err)
 }
@@ -878,10 +884,7 @@ impl GridPlannerCore {
                 blocked.shape()
             )));
         }
-        let blocked = blocked
-            .as_slice()
-            .map_err(|_| PyValueError::new_err("blocked must be C-contiguous"))?
-            .to_vec();
+        let blocked = flags(&blocked, "blocked")?;
         let grid = Grid::new(
             shape[1],
             shape[0],
@@ -918,10 +921,7 @@ impl GridPlannerCore {
         if blocked.shape() != shape || [shape[0], shape[1]] != [self.grid.ny, self.grid.nx] {
             return Err(PyValueError::new_err("the grid's shape cannot change"));
         }
-        let blocked = blocked
-            .as_slice()
-            .map_err(|_| PyValueError::new_err("blocked must be C-contiguous"))?
-            .to_vec();
+        let blocked = flags(&blocked, "blocked")?;
         let cost = slice2(&cell_cost, "cell_cost")?.to_vec();
         self.grid.update(cost, blocked).map_err(err)
     }
