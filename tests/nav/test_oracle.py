@@ -157,3 +157,16 @@ def test_a_teacher_sent_to_another_process_chooses_as_before():
     for heading in (-1.0, 0.0, 0.7):
         assert np.array_equal(copy.action(ranges, BEARINGS, 30.0, heading),
                               oracle.action(ranges, BEARINGS, 30.0, heading))  # fmt: skip
+
+
+def test_a_setting_changed_later_cannot_leave_its_choice_behind():
+    import dataclasses
+
+    oracle = Oracle()
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        oracle.horizon = 1.0  # the core was built with 2 s: replace() builds a new teacher
+    shorter = dataclasses.replace(oracle, horizon=0.5)
+    ranges = np.full(BEARINGS.shape, 1.2)  # a wall 1.2 m all round: 2 s allows only a creep
+    assert oracle.action(ranges, BEARINGS, 30.0, 0.0)[0] < shorter.action(
+        ranges, BEARINGS, 30.0, 0.0
+    )[0]

@@ -24,9 +24,10 @@ from dav.world.robot import RobotSpec
 CLEARANCE_CAP = _core.TEACHER_CLEARANCE_CAP  # m: beyond it its scores ignore clearance
 
 
-@dataclass
+@dataclass(frozen=True)
 class Oracle:
-    """See the module docstring; ``robot`` is the body it drives (footprint and limits)."""
+    """See the module docstring; ``robot`` is the body it drives (footprint and limits).
+    Frozen: its choice is made by a core built from its fields (``replace()`` builds anew)."""
 
     robot: RobotSpec = field(default_factory=RobotSpec.dav)
     horizon: float = 2.0  # seconds an imposed arc must stay clear
@@ -61,10 +62,10 @@ class Oracle:
         # The arcs forward it chooses among (a turn on the spot is chosen by another rule,
         # which checks only the two it may take); the choice is the core's (replace() redoes it).
         v, w = arc_fan(self.v_max, self.omega_max, self.speed_step)
-        self._v, self._w = v[v > 0], w[v > 0]
+        forward = {"_v": v[v > 0], "_w": w[v > 0]}
         foot, lim = self.robot.footprint, self.robot.limits
-        self._core = _core.TeacherCore(
-            np.column_stack([self._v, self._w]),
+        core = _core.TeacherCore(
+            np.column_stack([forward["_v"], forward["_w"]]),
             (foot.half_length, foot.half_width),
             self.horizon,
             (lim.accel, lim.alpha),
@@ -75,6 +76,7 @@ class Oracle:
             self.creep_margin,
             self.turn_to_heading,
         )
+        self.__dict__.update(forward, _core=core)  # derived, not fields: frozen leaves them
 
     def __getstate__(self) -> dict:
         return {k: v for k, v in self.__dict__.items() if k != "_core"}  # rebuilt on load

@@ -21,7 +21,7 @@ from dav.nav.oracle import CLEARANCE_CAP, Oracle
 from dav.nav.tracking import MovingClusters
 
 
-@dataclass
+@dataclass(frozen=True)
 class YieldingTeacher(Oracle):
     """See the module docstring. One per run: it remembers the scans it has seen."""
 
