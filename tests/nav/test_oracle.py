@@ -167,6 +167,7 @@ def test_a_setting_changed_later_cannot_leave_its_choice_behind():
         oracle.horizon = 1.0  # the core was built with 2 s: replace() builds a new teacher
     shorter = dataclasses.replace(oracle, horizon=0.5)
     ranges = np.full(BEARINGS.shape, 1.2)  # a wall 1.2 m all round: 2 s allows only a creep
-    assert oracle.action(ranges, BEARINGS, 30.0, 0.0)[0] < shorter.action(
-        ranges, BEARINGS, 30.0, 0.0
-    )[0]
+    assert (
+        oracle.action(ranges, BEARINGS, 30.0, 0.0)[0]
+        < shorter.action(ranges, BEARINGS, 30.0, 0.0)[0]
+    )
