@@ -2,9 +2,9 @@
 
 The tuning split of the crowd experiment (issue 13): a brain is taught in ``tuning-crowd`` as
 ``dav experiment crowd`` teaches it (9,310 corrections, teaching seeds 100-102), then drives
-10 simulated minutes in the same corridor from halfway along it, facing back (simulator seeds
-200-202), a start no teaching visit had at that moment of the walkers' rounds; the experiment
-reports the 30 m ``crowd`` corridor, which no choice has seen. Each row undoes one choice:
+10 simulated minutes in a corridor it was not taught in, ``tuning-crowd-drive`` (27 m, eight
+walkers in the two lanes; simulator seeds 200-202), from its start, as the experiment drives
+the 30 m ``crowd`` corridor, which no choice has seen. Each row undoes one choice:
 
 * the brain is told the corridor's heading (undone: Example 2 read literally, no heading);
 * the teacher keeps 0.1 m (0.15 m instead);
@@ -13,7 +13,8 @@ reports the 30 m ``crowd`` corridor, which no choice has seen. Each row undoes o
 * an arc that brings the teacher no nearer to anything is safe inside its margin (undone: the
   plain oracle, which neither tracks nor has that rule);
 * the brain senses its scan as ranges (instead: as nearness 1/r, as BARN's brain does);
-* it is taught 9,310 corrections, twice the thesis's count (instead: the thesis's 4,655).
+* it is taught 9,310 corrections, twice the thesis's count (instead: the thesis's 4,655);
+* the teacher's stands are held, not learned (undone: learned as its other actions).
 
 For the teachers the rows also give their own runs (driving, not teaching). The brain taught
 as the experiment teaches also drives behind the motor gate's innate veto
@@ -34,7 +35,6 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
 
 import argparse  # noqa: E402
-import math  # noqa: E402
 from collections.abc import Callable  # noqa: E402
 from dataclasses import replace  # noqa: E402
 from multiprocessing import Pool  # noqa: E402
@@ -47,6 +47,7 @@ from dav.experiments.crowd import (  # noqa: E402
     SAMPLES,
     TEACHING_WORLD,
     THESIS_SAMPLES,
+    TUNING_WORLD,
     Watch,
     corridor_route,
     passes,
@@ -86,6 +87,7 @@ class Row(NamedTuple):
     give_heading: bool = True  # the brain is told the corridor's heading
     nearness: float = 0.0  # the brain senses its scan as r^-p (0: the ranges)
     samples: int = SAMPLES  # corrections it is taught
+    learns_stands: bool = False  # the teacher's stands are learned too
 
 
 VARIANTS = {
@@ -96,6 +98,7 @@ VARIANTS = {
     "plain oracle teaches": Row(plain),
     "brain senses nearness 1/r": Row(nearness=1.0),
     "taught the thesis's 4,655 corrections": Row(samples=THESIS_SAMPLES),
+    "the teacher's stands learned too (before)": Row(learns_stands=True),
 }
 
 
@@ -117,9 +120,8 @@ def tuning_drive(
     caution=None,
 ) -> tuple:
     """(collisions, passes, longest stop) of ``minutes`` in the tuning corridor."""
-    world = load_world(TEACHING_WORLD)
-    start = (world.size[0] / 2, world.size[1] / 2, math.pi)
-    sim = Simulator(world, seed=seed, start=start)
+    world = load_world(TUNING_WORLD)
+    sim = Simulator(world, seed=seed)
     watch = Watch(sim)
     r = drive(
         sim,
@@ -138,13 +140,14 @@ def tuning_drive(
 
 def job(args) -> dict:
     name, seed, minutes = args
-    teacher, give_heading, nearness, samples = VARIANTS[name]
+    teacher, give_heading, nearness, samples, learns_stands = VARIANTS[name]
     brain = teach_in_crowd(
         presets.new_brain(presets.THRESHOLD, nearness=nearness),
         samples,
         seed,
         teacher=teacher,
         give_heading=give_heading,
+        learns_stands=learns_stands,
     )
     learned = tuning_drive(brain, None, seed + 100, minutes, give_heading)
     alone = tuning_drive(None, teacher(), seed + 100, minutes)
@@ -188,8 +191,8 @@ def main() -> None:
             rows[f"{name}: learned, {g}"] = summary([r["guarded"][g] for r in mine])
             print(f"  {g}:", rows[f"{name}: learned, {g}"], flush=True)
     title = (
-        f"crowd's tuning split: {TEACHING_WORLD}, seeds {seeds[0]}-{seeds[-1]}, "
-        f"{args.minutes:g} minutes"
+        f"crowd's tuning split: taught in {TEACHING_WORLD}, driven in {TUNING_WORLD}, "
+        f"seeds {seeds[0]}-{seeds[-1]}, {args.minutes:g} minutes"
     )
     report(rows, title, Path("results/bench/crowd_settings.json"))
 

@@ -139,6 +139,27 @@ def test_experiment_crowd_quick(tmp_path):
     assert (tmp_path / "brain-crowd.dav").exists()
 
 
+def test_the_crowds_teacher_stands_are_executed_but_not_taught():
+    from dav.experiments.crowd import teach_in_crowd
+    from dav.nav import presets
+
+    class Halting:  # stands every other cycle, else creeps on
+        def __init__(self):
+            self.cycles = 0
+
+        def intervene(self, robot_action, ranges, bearings, max_range, heading, velocity):
+            self.cycles += 1
+            return np.array([0.0 if self.cycles % 2 else 0.2, 0.0])
+
+    def taught(**kw):  # the actions of the (unsettled) brain's samples
+        brain = teach_in_crowd(presets.new_brain(presets.THRESHOLD), 30, 0, teacher=Halting, **kw)
+        assert brain.samples == 30
+        return {tuple(sample[-1]) for sample in brain.early}
+
+    assert taught() == {(0.2, 0.0)}  # the experiment's: held
+    assert taught(learns_stands=True) == {(0.0, 0.0), (0.2, 0.0)}
+
+
 def test_a_collision_with_a_person_behind_the_scan_line_is_told_apart():
     from dav.experiments.crowd import Watch
     from dav.world import load_world

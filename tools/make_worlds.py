@@ -509,6 +509,18 @@ def tuning_crowd() -> None:
     people_corridor("tuning-crowd", 24, people, notes)
 
 
+def tuning_crowd_drive() -> None:
+    # The crowd's tuning drives (issue 13): a corridor neither taught in nor reported, like
+    # `crowd` in kind (eight walkers both ways in its two lanes) but not in its people.
+    people = []
+    for i in range(8):
+        y = 0.7 if i % 2 == 0 else 2.3
+        x0, x1 = (1.5 + 3.1 * i, 25.5) if i % 2 == 0 else (25.5 - 3.1 * i, 1.5)
+        people.append(walker(x0, x1, y, 0.55 + 0.1 * (i % 5)))
+    notes = "Tuning drives for the crowd experiment: a 27 m x 3 m corridor, eight walkers."
+    people_corridor("tuning-crowd-drive", 27, people, notes)
+
+
 if __name__ == "__main__":
     for make in (
         msu_floor2,
@@ -522,6 +534,7 @@ if __name__ == "__main__":
         corner_37x24,
         crowd,
         tuning_crowd,
+        tuning_crowd_drive,
     ):
         make()
     print("\n".join(sorted(p.name for p in OUT.glob("*.yaml"))))

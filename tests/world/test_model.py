@@ -70,6 +70,7 @@ def test_every_builtin_world_loads_and_its_start_is_free():
         "corner-37x24",
         "crowd",
         "tuning-crowd",
+        "tuning-crowd-drive",
     } <= set(names)
     for name in names:
         w = load_world(name)
@@ -97,6 +98,14 @@ def test_the_crowd_is_taught_among_other_walkers_than_it_is_tested_among():
     assert tuning.size[1] == reported.size[1] and tuning.size[0] != reported.size[0]
     walker = lambda p: (tuple(map(tuple, p.path)), p.speed)  # noqa: E731
     assert not {walker(p) for p in tuning.people} & {walker(p) for p in reported.people}
+    # its tuning drives go to a third corridor, like the reported one in kind (eight walkers
+    # in its two lanes), sharing no walker with either
+    driven = load_world("tuning-crowd-drive")
+    assert len(driven.people) == len(reported.people) and driven.size[1] == reported.size[1]
+    assert {p.path[0][1] for p in driven.people} == {p.path[0][1] for p in reported.people}
+    assert len({driven.size[0], tuning.size[0], reported.size[0]}) == 3
+    others = {walker(p) for p in tuning.people + reported.people}
+    assert not {walker(p) for p in driven.people} & others
 
 
 def test_unknown_world_names_the_built_in_ones():

@@ -9,7 +9,9 @@ teacher and, in its context, to the brain. The brain (attention at T, nearest-pr
 tracking of walkers, to yield to them, is off for teaching, as the tuning split chose) in the
 crowd's own teaching and tuning corridor, ``tuning-crowd`` (24 m, six other walkers), until it
 has 9,310 corrections, twice the thesis's Dav's 4,655, as the tuning split chose (2,000 with
-``--quick``). "The testing
+``--quick``); the teacher's stands are executed and not learned (as BARN's: a
+nearest-prototype brain that learned them stands wherever it comes to rest among people, and a
+person who waits for it waits for ever). "The testing
 scenarios were not the same as the training scenarios": it then wanders ``crowd`` (30 m, eight
 walkers both ways in two lanes, who wait when the robot is in their way) for 30 simulated
 minutes (3 with ``--quick``),
@@ -49,6 +51,11 @@ THESIS_SAMPLES = 4655  # corrections the thesis's Dav was taught for Example 2 (
 SAMPLES = 2 * THESIS_SAMPLES  # corrections taught here: the tuning split's choice
 VISIT = 3000  # cycles of a teaching visit (5 minutes)
 TEACHING_WORLD = "tuning-crowd"
+# Where the tuning split drives its brains: a third corridor, neither taught in nor reported.
+TUNING_WORLD = "tuning-crowd-drive"
+# The teacher's stands are held, not taught (bench/crowd_settings.py): boxed in by people, it
+# stands, and a brain that learned it stands wherever it comes to rest among them.
+LEARNS_STANDS = False
 TRACKING = 1.0  # s a walker's way is kept clear by the tracking teacher, driving alone
 NAMES = DRIVER_NAMES | {
     "guarded": "learned navigator behind the innate veto",
@@ -81,11 +88,13 @@ def teach_in_crowd(
     *,
     teacher: Callable[[], Teacher] = presets.crowd_teacher,
     give_heading: bool = True,
+    learns_stands: bool = LEARNS_STANDS,
 ):
     """Teaches ``brain`` in :data:`TEACHING_WORLD` until it has ``samples`` corrections: the
     brain drives along the corridor's route, a fresh ``teacher()`` corrects it, each visit
     starting in turn at one end, at the other, or halfway, for at most :data:`VISIT` cycles or
-    until a collision. The brain is told the route's heading with ``give_heading``."""
+    until a collision. The brain is told the route's heading with ``give_heading``; the
+    teacher's stands are learned only with ``learns_stands``."""
     world = load_world(TEACHING_WORLD)
     length, middle = world.size[0], world.size[1] / 2
     starts = [(1.0, middle, 0.0), (length - 1.0, middle, math.pi), (length / 2, middle, 0.0)]
@@ -98,6 +107,7 @@ def teach_in_crowd(
             route=corridor_route(world),
             heading_in_context=give_heading,
             teacher=teacher(),
+            learns_stands=learns_stands,
         )
         visit_scene(run, VISIT, enough=lambda: brain.samples >= samples)
         visit += 1
