@@ -44,6 +44,7 @@ from typing import NamedTuple  # noqa: E402
 from _report import report  # noqa: E402
 
 from dav.experiments.crowd import (  # noqa: E402
+    LEARNS_STANDS,
     SAMPLES,
     TEACHING_WORLD,
     THESIS_SAMPLES,
@@ -87,7 +88,7 @@ class Row(NamedTuple):
     give_heading: bool = True  # the brain is told the corridor's heading
     nearness: float = 0.0  # the brain senses its scan as r^-p (0: the ranges)
     samples: int = SAMPLES  # corrections it is taught
-    learns_stands: bool = False  # the teacher's stands are learned too
+    learns_stands: bool = LEARNS_STANDS  # the teacher's stands are learned too
 
 
 VARIANTS = {

@@ -79,7 +79,7 @@ def main() -> None:
     rows["ours_with_turning_ms"] = timed(lambda: curved.plan(goal), repeat=3)
 
     # The same costs through scipy: cost-to-go = distances to the goal on the reversed graph.
-    cost, blocked = plain.cell_costs()
+    cost, blocked = plain.cell_costs(), plain.blocked
     beta = plain.weights.beta * grid.resolution
     graph = csgraph_of(cost, blocked, beta)
     gr, gc = plain.cell(goal)

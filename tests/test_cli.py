@@ -139,7 +139,7 @@ def test_experiment_crowd_quick(tmp_path):
     assert (tmp_path / "brain-crowd.dav").exists()
 
 
-def test_the_crowds_teacher_stands_are_executed_but_not_taught():
+def test_the_crowds_teacher_stands_are_not_taught():
     from dav.experiments.crowd import teach_in_crowd
     from dav.nav import presets
 

@@ -300,6 +300,7 @@ def test_costs_updated_cell_by_cell_are_those_of_the_whole_grid_convolved():
             planner._occupy(rows[new], cols[new])
             occupied = planner.grid.occupied
             assert np.array_equal(
-                planner._cost(), occupied + 0.05 * repulsion(occupied, weights.repulse_radius / 0.1)
+                planner.cell_costs(),
+                occupied + 0.05 * repulsion(occupied, weights.repulse_radius / 0.1),
             )
             assert np.array_equal(planner.blocked, inflated(occupied, inflation / 0.1))

@@ -103,44 +103,38 @@ class GridPlanner:
         self.grid = OccupancyGrid(grid.occupied.copy(), grid.resolution, grid.origin)
         self.weights = weights or CostWeights()
         self.inflation = inflation
-        res = grid.resolution
+        res, occupied = grid.resolution, self.grid.occupied
+        # V(x) and the cells never entered, kept for the laser's new cells to add to
         self._repulse = disk(self.weights.repulse_radius / res) if self.weights.delta > 0 else None
+        self._repelled = (
+            repulsion(occupied, self.weights.repulse_radius / res) if self.weights.delta > 0 else 0
+        )
         self._inflate = disk(self.inflation / res)
-        cost, self.blocked = self.cell_costs()
+        self.blocked = np.array(inflated(occupied, self.inflation / res), order="C")  # a copy
         self.core = _core.GridPlannerCore(
-            cost, self.blocked, self.weights.beta * grid.resolution, self.weights.gamma
+            self.cell_costs(), self.blocked, self.weights.beta * res, self.weights.gamma
         )
         self.goal: tuple[int, int] | None = None
 
-    def cell_costs(self) -> tuple[np.ndarray, np.ndarray]:
-        """(c(x) + delta V(x) of eq. 5.13, the cells never entered) of the whole grid; the
-        repulsion is kept, for :meth:`_occupy` to add to."""
-        w, occ = self.weights, self.grid.occupied
-        if w.delta > 0:
-            self._repelled = repulsion(occ, w.repulse_radius / self.grid.resolution)
-        blocked = inflated(occ, self.inflation / self.grid.resolution)
-        return self._cost(), np.ascontiguousarray(blocked)
-
-    def _cost(self) -> np.ndarray:
+    def cell_costs(self) -> np.ndarray:
+        """c(x) + delta V(x) of eq. 5.13 for every cell (``blocked``: the cells never entered)."""
         w = self.weights
-        cost = w.alpha * self.grid.occupied.astype(np.float64)
-        if w.delta > 0:
-            cost = cost + w.delta * self._repelled
+        cost = w.alpha * self.grid.occupied.astype(np.float64) + w.delta * self._repelled
         return np.ascontiguousarray(cost)
 
     def _occupy(self, rows: np.ndarray, cols: np.ndarray) -> None:
         """Marks free cells occupied and updates the costs around them only: V(x) counts, and
         the cells never entered are a union, so each new cell adds its disk to both (what
-        :meth:`cell_costs` would give, without convolving the whole grid at every scan)."""
+        :meth:`__init__` would give, without convolving the whole grid at every scan)."""
         shape = self.grid.shape
         rows, cols = np.divmod(np.unique(rows * shape[1] + cols), shape[1])  # once each
         self.grid.occupied[rows, cols] = True
         if self._repulse is not None:
-            self._repelled = self._repelled + stamped(shape, rows, cols, self._repulse)
+            self._repelled += stamped(shape, rows, cols, self._repulse)
         self.blocked[rows, cols] = True
         if len(self._inflate):
             self.blocked |= stamped(shape, rows, cols, self._inflate) > 0
-        self.core.update(self._cost(), self.blocked)
+        self.core.update(self.cell_costs(), self.blocked)
 
     def cell(self, xy) -> tuple[int, int]:
         row, col = self.grid.cell_of(np.asarray(xy, dtype=np.float64)[:2])
