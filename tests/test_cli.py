@@ -183,6 +183,24 @@ def test_the_corridor_route_turns_back_short_of_each_end_wall():
     assert route.points[:, 0].min() == 0.6 and route.points[:, 0].max() == 29.4
 
 
+def test_the_corridors_return_side_does_not_steal_the_progress_before_the_turn():
+    from dav.experiments.crowd import corridor_route
+    from dav.world import load_world
+
+    # Out along the corridor, drifted onto the return side's line (y 1.55, 0.1 m off its own):
+    # the route heads out from 0.45 m past its turn at x 0.6 to 0.45 m short of its turn at
+    # 29.4. With a window of 3 m the return side, 2 (29.4 - x) + 0.1 m of arc ahead (or as much
+    # behind near x 0.6), took the progress within 1.45 m of either turn, and the teacher turned
+    # back among the people waiting at their path's end.
+    route = corridor_route(load_world("crowd"))
+    route.advance((1.5, 1.45, 0.0))  # found on the side it drives out on
+    for x in np.arange(1.5, 28.95, 0.05):
+        pose = (x, 1.55, 0.0)
+        route.advance(pose)
+        assert abs(route.heading(pose)) < math.pi / 2, x
+    assert route.progress == pytest.approx(28.95 - 0.6, abs=0.06)
+
+
 def test_a_pass_runs_from_one_end_of_the_corridor_to_the_other():
     from dav.experiments.crowd import passes
 

@@ -73,12 +73,15 @@ def passes(x: np.ndarray, length: float) -> int:
 
 def corridor_route(world) -> Route:
     """There and back along the corridor's centreline, turning 0.6 m from each end wall (Dav's
-    turn on the spot sweeps 0.5 m): a thin loop, its two sides 0.1 m apart."""
+    turn on the spot sweeps 0.5 m): a thin loop, its two sides 0.1 m apart. Its progress is
+    looked for within 1 m: the other side, 2 d + 0.1 m of arc away at d from a turn, then
+    takes it only within 0.45 m of the turn (within the default 3 m, from 1.45 m: the robot
+    turned back there, among the people who wait at their path's end, and stood with them)."""
     length, middle = world.size[0], world.size[1] / 2
     ends = (0.6, length - 0.6)
     points = [(ends[0], middle - 0.05), (ends[1], middle - 0.05)]
     points += [(ends[1], middle + 0.05), (ends[0], middle + 0.05)]
-    return Route(points, lookahead=1.0)
+    return Route(points, lookahead=1.0, window=1.0)
 
 
 def teach_in_crowd(
