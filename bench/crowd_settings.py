@@ -44,6 +44,7 @@ from typing import NamedTuple  # noqa: E402
 from _report import report  # noqa: E402
 
 from dav.experiments.crowd import (  # noqa: E402
+    CAUTION,
     LEARNS_STANDS,
     SAMPLES,
     TEACHING_WORLD,
@@ -55,7 +56,6 @@ from dav.experiments.crowd import (  # noqa: E402
     teach_in_crowd,
 )
 from dav.nav import presets  # noqa: E402
-from dav.nav.caution import Caution  # noqa: E402
 from dav.nav.drive import drive  # noqa: E402
 from dav.nav.guard import Guard  # noqa: E402
 from dav.nav.oracle import Oracle  # noqa: E402
@@ -159,7 +159,7 @@ def job(args) -> dict:
                 brain, None, seed + 100, minutes, give_heading, Guard(**settings)
             )
         guarded[CAUTIOUS] = tuning_drive(
-            brain, None, seed + 100, minutes, give_heading, caution=Caution(distance=0.6)
+            brain, None, seed + 100, minutes, give_heading, caution=CAUTION
         )
     return {"learned": learned, "teacher": alone, "guarded": guarded}
 

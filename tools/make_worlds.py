@@ -496,12 +496,13 @@ def crowd() -> None:
 
 def tuning_crowd() -> None:
     # The crowd's tuning and teaching corridor (issue 13): shorter, six people at other speeds
-    # and turning points; no person of `crowd` walks here.
+    # and turning points; no person of `crowd` walks here. Two turn back 0.9 m short of the
+    # robot's turns (0.6 m from each end wall), where it must turn beside them as they wait.
     people = [
         walker(3.0, 21.0, 0.7, 0.5),
         walker(20.0, 4.0, 2.3, 0.95),
-        walker(9.0, 22.0, 0.7, 0.8),
-        walker(14.0, 2.0, 2.3, 0.65),
+        walker(9.0, 22.5, 0.7, 0.8),
+        walker(14.0, 1.5, 2.3, 0.65),
         walker(2.5, 12.0, 0.7, 1.0),
         walker(22.0, 8.0, 2.3, 0.55),
     ]

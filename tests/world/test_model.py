@@ -106,6 +106,12 @@ def test_the_crowd_is_taught_among_other_walkers_than_it_is_tested_among():
     assert len({driven.size[0], tuning.size[0], reported.size[0]}) == 3
     others = {walker(p) for p in tuning.people + reported.people}
     assert not {walker(p) for p in driven.people} & others
+    # the robot turns 0.6 m from each end wall; where it is taught, as where it is tuned, some
+    # walkers turn back 0.9 m short of those turns, so it learns to turn beside a waiting person
+    for world in (tuning, driven):
+        turns = (0.6, world.size[0] - 0.6)
+        ends = {float(x) for p in world.people for x in p.path[:, 0]}
+        assert all(any(abs(abs(x - t) - 0.9) < 1e-9 for x in ends) for t in turns), world.name
 
 
 def test_unknown_world_names_the_built_in_ones():

@@ -15,9 +15,11 @@ person who waits for it waits for ever). "The testing
 scenarios were not the same as the training scenarios": it then wanders ``crowd`` (30 m, eight
 walkers both ways in two lanes, who wait when the robot is in their way) for 30 simulated
 minutes (3 with ``--quick``),
-as do the same brain behind the motor gate's innate veto (``guarded``,
-:class:`~dav.nav.guard.Guard`: an action whose arc would not stay clear for a second gives way
-to another primed context's, or a stop), the teacher itself, the teacher with its tracking on
+as do the same brain slowing down where its context lies far from anything taught
+(``cautious``, :class:`~dav.nav.caution.Caution` at BARN's distance), the same brain behind the
+motor gate's innate veto (``guarded``, :class:`~dav.nav.guard.Guard`: an action whose arc
+would not stay clear for a second gives way to another primed context's, or a stop), the
+teacher itself, the teacher with its tracking on
 (``tracking``) and the dynamic window baseline, on the same heading.
 
 Counted for each: collisions (those with a person behind the laser's scan line, whom no
@@ -36,6 +38,7 @@ import numpy as np
 from dav.experiments.lessons import DRIVER_NAMES, visit_scene
 from dav.experiments.runner import Context, Report
 from dav.nav import presets
+from dav.nav.caution import Caution
 from dav.nav.controller import Teacher
 from dav.nav.drive import Episode, drive
 from dav.nav.dwa import DynamicWindow
@@ -57,7 +60,9 @@ TUNING_WORLD = "tuning-crowd-drive"
 # stands, and a brain that learned it stands wherever it comes to rest among them.
 LEARNS_STANDS = False
 TRACKING = 1.0  # s a walker's way is kept clear by the tracking teacher, driving alone
+CAUTION = Caution(distance=0.6)  # BARN's distance, by the distance alone (its tuning row)
 NAMES = DRIVER_NAMES | {
+    "cautious": "learned navigator, cautious where unfamiliar",
     "guarded": "learned navigator behind the innate veto",
     "tracking": "teacher yielding to tracked walkers",
 }
@@ -163,6 +168,7 @@ def run(ctx: Context) -> Report:
         brain.save(ctx.out / "brain-crowd.dav")
         controllers = {
             "learned": {"brain": brain},
+            "cautious": {"brain": brain, "caution": CAUTION},
             "guarded": {"brain": brain, "guard": Guard()},
             "dwa": {"brain": None, "controller": DynamicWindow()},
             "oracle": {"brain": None, "controller": presets.crowd_teacher()},

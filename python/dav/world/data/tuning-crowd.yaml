@@ -9,8 +9,8 @@ walls:
 people:
   - {"path": [[3.0, 0.7], [21.0, 0.7]], "speed": 0.5, "radius": 0.25, "loop": true}
   - {"path": [[20.0, 2.3], [4.0, 2.3]], "speed": 0.95, "radius": 0.25, "loop": true}
-  - {"path": [[9.0, 0.7], [22.0, 0.7]], "speed": 0.8, "radius": 0.25, "loop": true}
-  - {"path": [[14.0, 2.3], [2.0, 2.3]], "speed": 0.65, "radius": 0.25, "loop": true}
+  - {"path": [[9.0, 0.7], [22.5, 0.7]], "speed": 0.8, "radius": 0.25, "loop": true}
+  - {"path": [[14.0, 2.3], [1.5, 2.3]], "speed": 0.65, "radius": 0.25, "loop": true}
   - {"path": [[2.5, 0.7], [12.0, 0.7]], "speed": 1.0, "radius": 0.25, "loop": true}
   - {"path": [[22.0, 2.3], [8.0, 2.3]], "speed": 0.55, "radius": 0.25, "loop": true}
 start: [1.0, 1.5, 0.0]
