@@ -133,7 +133,7 @@ def test_experiment_crowd_quick(tmp_path):
     # never moves, one that learned to stop by people stops for good, one that turns into a
     # lane meets someone).
     assert m["taught_samples"] == 2000
-    for name in ("oracle", "learned", "guarded"):
+    for name in ("oracle", "learned", "cautious", "guarded"):
         assert m[f"{name}_collisions"] == 0 and m[f"{name}_passes"] >= 2
         assert m[f"{name}_longest_stop"] < 5.0
     assert (tmp_path / "brain-crowd.dav").exists()
