@@ -1,8 +1,9 @@
 """What makes the attention experiment's tree last: an ablation of the three choices behind it.
 
 The attentive tree is taught on ``scenarios-16`` as ``dav experiment attention`` teaches it
-(2,000 corrections) and then wanders from 40 random corridor starts in ``corridor-obstacles``
-for 3 minutes, once with every choice as the experiment makes it and once with each undone:
+(2,000 corrections) and then wanders from 40 random corridor starts in ``tuning-corridors`` (a
+corridor loop of our own making, of the kind of ``corridor-obstacles``, where the experiment
+reports) for 3 minutes, once with every choice as the experiment makes it and once with each undone:
 
 * the brain's context statistics settle over its first 300 samples and are then held
   (undone: they keep moving with every sample, and every stored prototype keeps the
@@ -12,8 +13,9 @@ for 3 minutes, once with every choice as the experiment makes it and once with e
 
 The scripted teacher itself drives the same starts as a reference. A run succeeds as in the
 experiment: 3 minutes without a collision, at 0.3 m/s on average. This bench runs on the
-tuning split only (teaching seed 1000 and the starts of that seed), which shares no seed and
-no start with the experiment's evaluation seeds 0, 1, .... About 6 minutes.
+tuning split only (teaching seed 1000, the starts of that seed, the tuning world), which shares
+no seed, start or world with the experiment's evaluation (seeds 0, 1, ... in
+``corridor-obstacles``). About 6 minutes.
 
     python bench/attention_levers.py
 """
@@ -78,11 +80,12 @@ def taught(ctx, kind=Brain, velocity_weight=presets.VELOCITY_WEIGHT, teacher=Non
 
 
 TUNING_SEED = 1000  # the experiment reports seeds 0, 1, ...: no choice sees those
+TUNING_WORLD = "tuning-corridors"  # the experiment reports corridor-obstacles
 
 
 def main() -> None:
     ctx = Context("attention-levers", False, TUNING_SEED, Path("results/bench"))
-    world = load_world("corridor-obstacles")
+    world = load_world(TUNING_WORLD)
     starts = at.free_starts(world, 40, ctx.rng(7))
     teacher = presets.avoidance_teacher()
     narrow = Oracle(tolerance_v=teacher.tolerance_v, tolerance_omega=teacher.tolerance_omega)
@@ -96,7 +99,11 @@ def main() -> None:
     for name, options in variants.items():
         rows[name] = wander(world, starts, brain=taught(ctx, **options))
         print(name, rows[name], flush=True)
-    report(rows, "attention experiment: the attentive tree over 40 starts", ctx.out / "levers.json")
+    report(
+        rows,
+        f"attention experiment: the attentive tree over 40 starts in {TUNING_WORLD}",
+        ctx.out / "levers.json",
+    )
 
 
 if __name__ == "__main__":

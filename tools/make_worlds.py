@@ -303,6 +303,43 @@ def corridor_obstacles() -> None:
     )
 
 
+def tuning_corridors() -> None:
+    # The attention experiment's tuning split (issue 13): a loop of 3 m corridors of another
+    # size than corridor-obstacles (Fig. 5.9), with irregular obstacles of its kind against the
+    # walls and at the corners, none of them corridor-obstacles', so that settings chosen
+    # here are not chosen on the world reported there.
+    loop = [(3, 3), (31, 3), (31, 21), (3, 21), (3, 3)]
+    net = corridors([loop], 3.0)
+    shapes = [
+        [(7.5, 1.8), (8.6, 2.0), (8.4, 2.9), (7.6, 2.7)],
+        [(15, 3.3), (16.1, 3.6), (15.8, 4.4), (15.1, 4.1)],
+        [(23, 1.7), (24.2, 1.9), (23.6, 2.8)],
+        [(31.0, 1.9), (32.3, 1.7), (32.2, 2.6), (31.3, 2.7)],
+        [(31.3, 9), (32.4, 9.3), (32.2, 10.3), (31.5, 10.1)],
+        [(29.6, 15), (30.4, 15.4), (30.1, 16.3), (29.5, 16.0)],
+        [(24, 21.4), (25.3, 21.6), (25.0, 22.4), (24.1, 22.2)],
+        [(14, 20.3), (15.1, 20.5), (14.8, 21.2)],
+        [(6, 21.6), (7.2, 21.8), (7.0, 22.4), (6.1, 22.3)],
+        [(1.8, 14), (2.8, 14.3), (2.6, 15.2), (1.9, 15.0)],
+        [(3.6, 8), (4.4, 8.3), (4.1, 9.2), (3.5, 8.9)],
+    ]
+    write(
+        "tuning-corridors",
+        {
+            "size": [34.0, 24.0],
+            "walls": rings(net),
+            "obstacles": [poly(s) for s in shapes],
+            "start": [5.0, 3.0, 0.0],
+            "goals": {"far-corner": [31.0, 21.0]},
+            "meta": {
+                "loop": [[x, y] for x, y in loop],
+                "notes": "The attention experiment's tuning split (issue 13): a 34 x 24 m "
+                "loop of 3 m corridors, no obstacle of corridor-obstacles'.",
+            },
+        },
+    )
+
+
 def obstacle_room(name: str, shapes, *, start, goals, notes: str) -> None:
     """A 43 m x 30 m room of obstacles all unknown in advance (the navigate experiment's)."""
     write(
@@ -529,6 +566,7 @@ if __name__ == "__main__":
         tuning_floor,
         scenarios_16,
         corridor_obstacles,
+        tuning_corridors,
         unknown_obstacles,
         tuning_obstacles,
         planner_30x25,

@@ -93,6 +93,24 @@ def test_the_navigate_tuning_world_shares_nothing_with_the_reported_one():
     assert not any(tuple(map(tuple, ob.polygon)) in shapes for ob in tuning.obstacles)
 
 
+def test_the_attention_tuning_world_is_a_corridor_loop_of_other_obstacles():
+    tuning, reported = load_world("tuning-corridors"), load_world("corridor-obstacles")
+    assert tuning.size != reported.size and tuning.meta["loop"] != reported.meta["loop"]
+    shapes = {tuple(map(tuple, ob.polygon)) for ob in reported.obstacles}
+    assert not any(tuple(map(tuple, ob.polygon)) in shapes for ob in tuning.obstacles)
+    # its obstacles stand in the corridors, as Fig. 5.9's do, each leaving a lane of at least
+    # 1 m free across the corridor (a point 0.5 m clear of everything) beside it
+    sim = Simulator(tuning, seed=0)
+    loop = np.asarray(tuning.meta["loop"], dtype=float)
+    inside = lambda p: 1.5 < p[0] < 32.5 and 1.5 < p[1] < 22.5  # noqa: E731
+    assert all(inside(ob.polygon.mean(axis=0)) for ob in tuning.obstacles)
+    for a, b in zip(loop, loop[1:], strict=False):
+        u = (b - a) / np.linalg.norm(b - a)
+        for t in np.linspace(0.0, 1.0, 200):
+            across = [a + (b - a) * t + s * np.array([-u[1], u[0]]) for s in np.linspace(-1, 1, 21)]
+            assert max(sim.index.clearance(x, y, 1.0) for x, y in across) >= 0.5, (a, b, t)
+
+
 def test_the_crowd_is_taught_among_other_walkers_than_it_is_tested_among():
     tuning, reported = load_world("tuning-crowd"), load_world("crowd")
     assert tuning.size[1] == reported.size[1] and tuning.size[0] != reported.size[0]
