@@ -271,10 +271,23 @@ def scenarios_16() -> None:
     )
 
 
+def obstacle_loop(name: str, size, loop, shapes, *, start, goal, notes: str) -> None:
+    """A loop of 3 m corridors with irregular obstacles in them, known (Fig. 5.9's kind)."""
+    write(
+        name,
+        {
+            "size": size,
+            "walls": rings(corridors([loop], 3.0)),
+            "obstacles": [poly(s) for s in shapes],
+            "start": start,
+            "goals": {"far-corner": goal},
+            "meta": {"loop": [[x, y] for x, y in loop], "notes": notes},
+        },
+    )
+
+
 def corridor_obstacles() -> None:
     # Fig. 5.9: a corridor loop with irregular obstacles; 40 m x 20 m, 3 m wide corridors.
-    loop = [(3, 3), (37, 3), (37, 17), (3, 17), (3, 3)]
-    net = corridors([loop], 3.0)
     shapes = [
         [(10, 2.2), (11.2, 2.6), (10.8, 3.4), (10.1, 3.1)],
         [(18, 3.4), (19, 3.2), (19.4, 4.2), (18.6, 4.3), (18.2, 3.9)],
@@ -287,19 +300,14 @@ def corridor_obstacles() -> None:
         [(2.2, 12), (3.3, 12.2), (3.1, 13.1), (2.4, 13.0)],
         [(3.5, 7), (4.3, 7.4), (3.9, 8.3), (3.2, 7.9)],
     ]
-    write(
+    obstacle_loop(
         "corridor-obstacles",
-        {
-            "size": [40.0, 20.0],
-            "walls": rings(net),
-            "obstacles": [poly(s) for s in shapes],
-            "start": [6.0, 3.0, 0.0],
-            "goals": {"far-corner": [37.0, 17.0]},
-            "meta": {
-                "loop": [[x, y] for x, y in loop],
-                "notes": "Fig. 5.9 gives no dimensions: a 40 x 20 m loop of 3 m corridors.",
-            },
-        },
+        [40.0, 20.0],
+        [(3, 3), (37, 3), (37, 17), (3, 17), (3, 3)],
+        shapes,
+        start=[6.0, 3.0, 0.0],
+        goal=[37.0, 17.0],
+        notes="Fig. 5.9 gives no dimensions: a 40 x 20 m loop of 3 m corridors.",
     )
 
 
@@ -308,8 +316,6 @@ def tuning_corridors() -> None:
     # size than corridor-obstacles (Fig. 5.9), with irregular obstacles of its kind against the
     # walls and at the corners, none of them corridor-obstacles', so that settings chosen
     # here are not chosen on the world reported there.
-    loop = [(3, 3), (31, 3), (31, 21), (3, 21), (3, 3)]
-    net = corridors([loop], 3.0)
     shapes = [
         [(7.5, 1.8), (8.6, 2.0), (8.4, 2.9), (7.6, 2.7)],
         [(15, 3.3), (16.1, 3.6), (15.8, 4.4), (15.1, 4.1)],
@@ -323,20 +329,15 @@ def tuning_corridors() -> None:
         [(1.8, 14), (2.8, 14.3), (2.6, 15.2), (1.9, 15.0)],
         [(3.6, 8), (4.4, 8.3), (4.1, 9.2), (3.5, 8.9)],
     ]
-    write(
+    obstacle_loop(
         "tuning-corridors",
-        {
-            "size": [34.0, 24.0],
-            "walls": rings(net),
-            "obstacles": [poly(s) for s in shapes],
-            "start": [5.0, 3.0, 0.0],
-            "goals": {"far-corner": [31.0, 21.0]},
-            "meta": {
-                "loop": [[x, y] for x, y in loop],
-                "notes": "The attention experiment's tuning split (issue 13): a 34 x 24 m "
-                "loop of 3 m corridors, no obstacle of corridor-obstacles'.",
-            },
-        },
+        [34.0, 24.0],
+        [(3, 3), (31, 3), (31, 21), (3, 21), (3, 3)],
+        shapes,
+        start=[5.0, 3.0, 0.0],
+        goal=[31.0, 21.0],
+        notes="The attention experiment's tuning split (issue 13): a 34 x 24 m loop of 3 m "
+        "corridors, no obstacle of corridor-obstacles'.",
     )
 
 
