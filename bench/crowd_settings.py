@@ -13,16 +13,18 @@ the 30 m ``crowd`` corridor, which no choice has seen. Each row undoes one choic
 * an arc that brings the teacher no nearer to anything is safe inside its margin (undone: the
   plain oracle, which neither tracks nor has that rule);
 * the brain senses its scan as ranges (instead: as nearness 1/r, as BARN's brain does);
-* it is taught 9,310 corrections, twice the thesis's count (instead: the thesis's 4,655);
+* it is taught 9,310 corrections, twice the thesis's count (instead: the thesis's 4,655, or
+  three or four times it);
 * the teacher's stands are held, not learned (undone: learned as its other actions).
 
 For the teachers the rows also give their own runs (driving, not teaching). The brain taught
-as the experiment teaches also drives behind the motor gate's innate veto
-(:class:`~dav.nav.guard.Guard`), at its defaults (1 s, 0.05 m) and at a shorter horizon and a
-wider margin, and alone with a caution in the unfamiliar at BARN's distance
-(:class:`~dav.nav.caution.Caution`, 0.6). Reports collisions, passes and the longest stop over the
-seeds. About 15 minutes on two cores (timed when the experiment taught 4,655 corrections);
-``--seeds``, ``--minutes`` and ``--rows`` run more seeds, longer drives or some rows only.
+as the experiment teaches (and the one taught three times the thesis's count) also drives
+behind the motor gate's innate veto (:class:`~dav.nav.guard.Guard`), at its defaults (1 s,
+0.05 m) and at a shorter horizon and a wider margin, and alone with a caution in the
+unfamiliar at BARN's distance (:class:`~dav.nav.caution.Caution`, 0.6). Reports collisions (in
+all and by seed), passes and the longest stop over the seeds. About 15 minutes on two cores
+(timed when the experiment taught 4,655 corrections); ``--seeds``, ``--minutes`` and
+``--rows`` run more seeds, longer drives or some rows only.
 
     python bench/crowd_settings.py [--seeds 5] [--minutes 30] [--rows NAME ...]
 """
@@ -89,16 +91,19 @@ class Row(NamedTuple):
     nearness: float = 0.0  # the brain senses its scan as r^-p (0: the ranges)
     samples: int = SAMPLES  # corrections it is taught
     learns_stands: bool = LEARNS_STANDS  # the teacher's stands are learned too
+    gated: bool = False  # also driven behind the veto and cautious
 
 
 VARIANTS = {
-    "as the experiment teaches": Row(),
+    "as the experiment teaches": Row(gated=True),
     "brain not told the heading": Row(give_heading=False),
     "teacher keeps 0.15 m": Row(wide),
     "teacher yields to tracked walkers (1 s)": Row(tracking),
     "plain oracle teaches": Row(plain),
     "brain senses nearness 1/r": Row(nearness=1.0),
     "taught the thesis's 4,655 corrections": Row(samples=THESIS_SAMPLES),
+    "taught three times the thesis's corrections": Row(samples=3 * THESIS_SAMPLES, gated=True),
+    "taught four times the thesis's corrections": Row(samples=4 * THESIS_SAMPLES),
     "the teacher's stands learned too (before)": Row(learns_stands=True),
 }
 
@@ -141,7 +146,7 @@ def tuning_drive(
 
 def job(args) -> dict:
     name, seed, minutes = args
-    teacher, give_heading, nearness, samples, learns_stands = VARIANTS[name]
+    teacher, give_heading, nearness, samples, learns_stands, gated = VARIANTS[name]
     brain = teach_in_crowd(
         presets.new_brain(presets.THRESHOLD, nearness=nearness),
         samples,
@@ -153,7 +158,7 @@ def job(args) -> dict:
     learned = tuning_drive(brain, None, seed + 100, minutes, give_heading)
     alone = tuning_drive(None, teacher(), seed + 100, minutes)
     guarded = {}
-    if name == "as the experiment teaches":
+    if gated:
         for g, settings in GUARDS.items():
             guarded[g] = tuning_drive(
                 brain, None, seed + 100, minutes, give_heading, Guard(**settings)
@@ -167,8 +172,8 @@ def job(args) -> dict:
 def summary(runs: list[tuple]) -> str:
     collisions, n_passes, stops = zip(*runs, strict=True)
     return (
-        f"{sum(collisions)} collisions, passes {min(n_passes)}-{max(n_passes)}, "
-        f"longest stop {max(stops):.1f} s"
+        f"{sum(collisions)} collisions ({', '.join(map(str, collisions))} by seed), "
+        f"passes {min(n_passes)}-{max(n_passes)}, longest stop {max(stops):.1f} s"
     )
 
 
