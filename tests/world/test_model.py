@@ -89,21 +89,25 @@ def test_the_navigate_tuning_world_shares_nothing_with_the_reported_one():
     assert all(not ob.known for ob in tuning.obstacles)
     assert tuning.start[:2] != reported.start[:2]
     assert not set(tuning.goals.values()) & set(reported.goals.values())
-    shapes = {tuple(map(tuple, ob.polygon)) for ob in reported.obstacles}
-    assert not any(tuple(map(tuple, ob.polygon)) in shapes for ob in tuning.obstacles)
+    assert not polygons(tuning) & polygons(reported)
+
+
+def polygons(world) -> set:
+    """The world's obstacles as hashable vertex tuples."""
+    return {tuple(map(tuple, ob.polygon)) for ob in world.obstacles}
 
 
 def test_the_attention_tuning_world_is_a_corridor_loop_of_other_obstacles():
     tuning, reported = load_world("tuning-corridors"), load_world("corridor-obstacles")
     assert tuning.size != reported.size and tuning.meta["loop"] != reported.meta["loop"]
-    shapes = {tuple(map(tuple, ob.polygon)) for ob in reported.obstacles}
-    assert not any(tuple(map(tuple, ob.polygon)) in shapes for ob in tuning.obstacles)
-    # its obstacles stand in the corridors, as Fig. 5.9's do, each leaving a lane of at least
-    # 1 m free across the corridor (a point 0.5 m clear of everything) beside it
+    assert not polygons(tuning) & polygons(reported)
+    # its obstacles stand in the corridors (within the loop's outer wall, 1.5 m beyond its
+    # centreline), as Fig. 5.9's do, each leaving a lane of at least 1 m free across the
+    # corridor (a point 0.5 m clear of everything) beside it
     sim = Simulator(tuning, seed=0)
     loop = np.asarray(tuning.meta["loop"], dtype=float)
-    inside = lambda p: 1.5 < p[0] < 32.5 and 1.5 < p[1] < 22.5  # noqa: E731
-    assert all(inside(ob.polygon.mean(axis=0)) for ob in tuning.obstacles)
+    low, high = loop.min(axis=0) - 1.5, loop.max(axis=0) + 1.5
+    assert all(((low < ob.polygon) & (ob.polygon < high)).all() for ob in tuning.obstacles)
     for a, b in zip(loop, loop[1:], strict=False):
         u = (b - a) / np.linalg.norm(b - a)
         for t in np.linspace(0.0, 1.0, 200):
