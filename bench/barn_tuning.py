@@ -20,12 +20,15 @@ drives it (the passing arc nearest to the brain's when no primed action passes) 
 choice undone (a stop instead, other horizons and margins; about 8 minutes, one core). With
 ``--cautions`` it drives that brain alone (driver ``cautious``) under each caution of CAUTIONS
 (its distance, and whether the speed is cut where the nearest neighbours turn both ways) and
-without one, 6 runs a world (about 20 minutes on two cores).
+without one, 6 runs a world (about 20 minutes on two cores). With ``--widenings`` it teaches a
+brain for each width of WIDENINGS (the scan eroded over that many beams either side,
+``Brain(widen=...)``) and drives it alone, behind the veto and cautious at each distance of
+WIDENED_CAUTIONS, 6 runs a world (about 25 minutes on two cores).
 ``--seed N`` teaches with seed N instead of 100; ``--rows a,b`` runs only the rows whose names hold
 ``a`` or ``b``.
 
-    python bench/barn_tuning.py [--brains | --drivers | --guards | --cautions] [--seed 100]
-                                [--rows a,b]
+    python bench/barn_tuning.py [--brains | --drivers | --guards | --cautions | --widenings]
+                                [--seed 100] [--rows a,b]
 """
 
 from __future__ import annotations
@@ -67,11 +70,12 @@ class Teaching:
     radius: float | None = None  # the planner's, if not the experiment's
     weights: dict = field(default_factory=dict)  # changes to the context parts' weights
     nearness: float = barn.NEARNESS  # the scan sensed as r^-p (0: the ranges)
+    widen: int = barn.WIDEN  # each reading sensed as the nearest of the 2 widen + 1 around it
 
 
 BRAINS = {
     "as the experiment teaches (T 2 m, 2 passes, a visit ends after 4 s standing, "
-    "stands held not learned, the scan sensed as 1/r)": Teaching(),
+    "stands held not learned, the scan sensed as 1/r, widened 50 beams)": Teaching(),
     "the teacher's stands learned too": Teaching(learns_stands=True),
     "visits run on while the robot stands": Teaching(stood=None),
     "a visit ends after 1 s standing": Teaching(stood=1.0),
@@ -129,7 +133,7 @@ GUARDS = {  # name: the veto's (horizon, margin, nearest)
 CAUTIONS = {  # name: the caution (None: the brain alone, as taught)
     "alone, no caution": None,
     **{f"cautious beyond {d}": Caution(distance=d) for d in (0.4, 0.5, 0.6, 0.8, 1.0)},
-    "cautious beyond 0.6, halved where 5 neighbours turn both ways (the experiment's)": Caution(
+    "cautious beyond 0.6, halved where 5 neighbours turn both ways (stop 25's experiment)": Caution(
         distance=0.6, neighbours=5
     ),
     "cautious beyond 0.6, halved where 7 turn both ways": Caution(distance=0.6, neighbours=7),
@@ -141,6 +145,11 @@ CAUTIONS = {  # name: the caution (None: the brain alone, as taught)
     "cautious beyond 0.8, halved where 7 turn both ways": Caution(distance=0.8, neighbours=7),
 }
 CAUTION_RUNS = 6  # the rows differ by a few runs in 50: more runs a world
+
+WIDENINGS = (0, 20, 35, 50)  # beams either side (Brain's widen), with --widenings
+# each width's brain is driven alone, behind the veto and cautious at each of these distances
+# (5 neighbours, halved where they turn both ways), CAUTION_RUNS runs a world
+WIDENED_CAUTIONS = (0.4, 0.5, 0.6)
 
 
 def tuning_runs(driver: str, brain_path: str | None, runs: int) -> list[tuple]:
@@ -173,6 +182,7 @@ def taught(name: str, tmp: str) -> str:
         leaf=how.leaf,
         weights=how.weights,
         nearness=how.nearness,
+        widen=how.widen,
     )
     barn.teach_on_worlds(
         brain, TEACH, passes=how.passes, seed=SEED, stood=how.stood, learns_stands=how.learns_stands
@@ -225,6 +235,25 @@ def cautions(names: list[str]) -> dict[str, dict]:
     return {name: rates(results[i * n : (i + 1) * n]) for i, name in enumerate(names)}
 
 
+def widened(widen: int) -> dict[str, dict]:
+    """The brain taught as the experiment teaches but sensing its scan widened by ``widen``
+    beams, driven alone, behind the veto and under each of WIDENED_CAUTIONS."""
+    name = f"widened by {widen} beams"
+    BRAINS[name] = replace(Teaching(), widen=widen)
+    drivers = {"alone": ("learned", None), "behind the veto": ("guarded", None)}
+    for d in WIDENED_CAUTIONS:
+        drivers[f"cautious beyond {d}"] = ("cautious", Caution(distance=d, neighbours=5))
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        path = taught(name, tmp)
+        for how, (driver, caution) in drivers.items():
+            barn.BARN_CAUTION = caution or barn.BARN_CAUTION
+            results = [barn.one_run(run) for run in tuning_runs(driver, path, CAUTION_RUNS)]
+            out[f"{name}, {how}"] = rates(results)
+            print(f"{name}, {how}: {line(out[f'{name}, {how}'])}", flush=True)
+    return out
+
+
 def window(name: str) -> dict:
     slow_clearance, slowest, keep_moving = WINDOWS[name]
     # this process's BARN window, which barn.one_run drives
@@ -258,7 +287,7 @@ def line(r: dict) -> str:
 def options() -> argparse.Namespace:
     parser = argparse.ArgumentParser(description="BARN's tuning split (see the module docstring)")
     which = parser.add_mutually_exclusive_group()
-    for flag in ("--brains", "--drivers", "--guards", "--cautions"):
+    for flag in ("--brains", "--drivers", "--guards", "--cautions", "--widenings"):
         which.add_argument(flag, action="store_true")
     parser.add_argument("--seed", type=int, default=SEED, help="the teaching seed")
     parser.add_argument("--rows", type=lambda s: s.split(","), help="words a row's name holds")
@@ -275,6 +304,13 @@ def main() -> None:
     if args.guards:
         rows = {name: line(r) for name, r in guarded().items()}
         report(rows, title, Path(f"results/bench/barn_tuning_guards-{SEED}.json"))
+        return
+    if args.widenings:
+        title = title.replace(f"x {RUNS} runs", f"x {CAUTION_RUNS} runs")
+        with Pool(2, maxtasksperchild=1) as pool:
+            results = pool.map(widened, WIDENINGS, chunksize=1)
+        rows = {name: line(r) for out in results for name, r in out.items()}
+        report(rows, title, Path(f"results/bench/barn_tuning_widenings-{SEED}.json"))
         return
     if args.cautions:
         names = [n for n in CAUTIONS if not args.rows or any(w in n for w in args.rows)]

@@ -250,3 +250,30 @@ def test_a_brain_that_senses_nearness_recalls_what_it_was_taught_and_keeps_it_wh
     x, z, _ = brain.features(scan, v, h)
     np.testing.assert_array_equal(back.features(scan, v, h)[0], x)
     np.testing.assert_allclose(back.ranges_of(x), z, rtol=1e-12)  # the attended scan, in m
+
+
+def test_a_widened_brain_senses_a_gap_narrower_than_its_widening_closed(tmp_path):
+    # Widened by 3 beams each reading is the nearest of the 7 around it: a gap of 5 open
+    # beams in a wall 1 m away reads closed, one of 41 reads open over its middle 35.
+    wall = np.full(361, 1.0)
+    narrow, wide = wall.copy(), wall.copy()
+    narrow[178:183] = wide[160:201] = 2.0
+    brain = Brain(attention=None, widen=3)
+    np.testing.assert_array_equal(brain.features(narrow, (0.0, 0.0), 0.0)[1], wall)
+    expected = wall.copy()
+    expected[163:198] = 2.0
+    np.testing.assert_array_equal(brain.features(wide, (0.0, 0.0), 0.0)[1], expected)
+    # taught, saved and loaded, it senses alike
+    taught = presets.new_brain(2.0, leaf=16, widen=3)
+    taught.settle = 80
+    data = list(_samples(120, seed=4))
+    for scan, v, h, y in data:
+        taught.learn_one(scan, v, h, y)
+    taught.save(tmp_path / "wide.dav")
+    back = Brain.load(tmp_path / "wide.dav")
+    scan, v, h, _ = data[9]
+    assert back.widen == 3
+    np.testing.assert_array_equal(back.features(scan, v, h)[0], taught.features(scan, v, h)[0])
+    for bad in (-1, 1.5, True):
+        with pytest.raises(ValueError, match="widen is a count of beams >= 0, got"):
+            Brain(widen=bad)

@@ -88,10 +88,11 @@ BARN_DWA = DynamicWindow(
 PLANNED_RADIUS = JACKAL.footprint.width / 2 + BARN_TEACHER.creep_margin
 BARN_GUARD = Guard(JACKAL, nearest=True)  # the innate veto; when no primed action passes,
 # the passing arc nearest to the brain's (bench/barn_tuning.py --guards)
-# The brain driving alone slows down where its context lies farther than 0.6 from anything
+# The brain driving alone slows down where its context lies farther than 0.4 from anything
 # taught, as it does before most of its collisions, and by half again where its 5 nearest
-# lessons turn both ways (bench/barn_tuning.py --cautions).
-BARN_CAUTION = Caution(distance=0.6, neighbours=5)
+# lessons turn both ways (bench/barn_tuning.py --cautions, and --widenings for the distance
+# of the widened brain).
+BARN_CAUTION = Caution(distance=0.4, neighbours=5)
 
 
 def barn_world(index: int, folder: Path | None):
@@ -121,6 +122,10 @@ LEARNS_STANDS = False
 # The brain senses its scan as nearness 1/r: a nearest-prototype brain then tells apart the
 # scenes that differ near it, where collisions are decided (bench/barn_tuning.py).
 NEARNESS = 1.0
+# Each reading the brain senses is the nearest of the 2 WIDEN + 1 beams around it (Brain's
+# widen, 25 degrees either side): a gap the body cannot pass reads closed, so contexts differ
+# by where the body can go (bench/barn_tuning.py --widenings).
+WIDEN = 50
 
 
 def standing_for(run: Episode, seconds: float | None):
@@ -256,7 +261,7 @@ def run(ctx: Context) -> Report:
             bar.advance(task)
 
         brain = teach_on_worlds(
-            presets.goal_brain(nearness=NEARNESS),
+            presets.goal_brain(nearness=NEARNESS, widen=WIDEN),
             teaching,
             passes=passes,
             seed=ctx.seed,

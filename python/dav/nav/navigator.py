@@ -20,6 +20,7 @@ import os
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.ndimage import minimum_filter1d
 from sklearn.base import clone
 
 from dav import __version__, persist
@@ -55,6 +56,10 @@ class Brain:
     milliseconds), so it performs while it learns from the first sample on.
 
     With a ``reach`` the brain senses no reading beyond it (a longer one reads ``reach``).
+    With ``widen`` = k > 0 each reading reads the nearest of the 2k + 1 beams around it (an
+    erosion of the scan, a departure from eq. 5.1): roughly how far the body could drive along
+    the beam, as in a configuration space, so a gap the body cannot pass reads closed and
+    contexts differ by where the body can go rather than by where the laser's points fall.
     """
 
     tree: IHDRRegressor = field(default_factory=navigator_tree)
@@ -65,10 +70,13 @@ class Brain:
     settle: int = 300  # samples over which the context statistics are estimated
     early: list = field(default_factory=list, repr=False)  # (ranges, a, v, theta, y) till settled
     reach: float | None = None  # readings beyond it read ``reach`` (m); None: as measured
+    widen: int = 0  # beams either side of a reading that it reads the nearest of
 
     def __post_init__(self) -> None:
         if self.reach is not None and not (math.isfinite(self.reach) and self.reach > 0):
             raise ValueError(f"a brain's reach must be a positive distance, got {self.reach}")
+        if isinstance(self.widen, bool) or not isinstance(self.widen, int) or self.widen < 0:
+            raise ValueError(f"a brain's widen is a count of beams >= 0, got {self.widen!r}")
         n = len(self.context.range_mean)
         self.mind = SensorimotorSystem(
             n + 3,
@@ -111,12 +119,16 @@ class Brain:
         return self.context.vector(z, v, heading), z, a
 
     def _reached(self, ranges) -> np.ndarray:
-        """The scan as the brain senses it: validated, and cut at ``reach``."""
+        """The scan as the brain senses it: validated, cut at ``reach`` and widened."""
         ranges = np.asarray(ranges, dtype=np.float64)
         expected = self.context.range_mean.shape
         if ranges.shape != expected:
             raise ValueError(f"a scan must have shape {expected}, got {ranges.shape}")
-        return ranges if self.reach is None else np.minimum(ranges, self.reach)
+        if self.reach is not None:
+            ranges = np.minimum(ranges, self.reach)
+        if self.widen:
+            ranges = minimum_filter1d(ranges, 2 * self.widen + 1, mode="nearest")
+        return ranges
 
     def act(self, x: np.ndarray) -> np.ndarray | None:
         """The retrieved action (v, omega) for a context, or None before anything was
@@ -211,6 +223,7 @@ class Brain:
             "nearness": self.context.nearness,
             "settle": self.settle,
             "reach": self.reach,
+            "widen": self.widen,
             "early": [
                 [r.tolist(), a.tolist(), v.tolist(), h, y.tolist()] for r, a, v, h, y in self.early
             ],
@@ -243,4 +256,5 @@ class Brain:
             meta.get("settle", 0),
             early,
             meta.get("reach"),
+            meta.get("widen", 0),
         )

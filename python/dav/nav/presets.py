@@ -33,15 +33,17 @@ def new_brain(
     leaf: int = LEAF_SIZE,
     weights: dict[str, float] | None = None,
     nearness: float = 0.0,
+    widen: int = 0,
 ) -> Brain:
     """A navigation brain with nearest-prototype leaves of ``leaf`` prototypes: a teacher's
     actions are multimodal (an obstacle can be passed on either side) and a local regression
     would average the two ways into the obstacle; the thesis's retrieval likewise picks one
     primed context. ``weights`` changes the context parts' weights (eq. 5.1) and a ``nearness``
-    p > 0 senses the scan as r^-p (see :class:`Context`)."""
+    p > 0 senses the scan as r^-p (see :class:`Context`), a ``widen`` k > 0 each reading as the
+    nearest of the 2k + 1 beams around it (see :class:`Brain`)."""
     context = Context(weights={"v": VELOCITY_WEIGHT} | (weights or {}), nearness=nearness)
     tree = navigator_tree(n_f=leaf, leaf_model="nn")
-    return Brain(tree=tree, attention=attention, context=context, reach=reach)
+    return Brain(tree=tree, attention=attention, context=context, reach=reach, widen=widen)
 
 
 def avoidance_brain() -> Brain:
@@ -49,13 +51,13 @@ def avoidance_brain() -> Brain:
     return new_brain(THRESHOLD)
 
 
-def goal_brain(nearness: float = 0.0) -> Brain:
+def goal_brain(nearness: float = 0.0, widen: int = 0) -> Brain:
     """Example 3's brain: goal headings in its context, and no reading beyond T. With nothing
     nearer than T, eq. 5.5 attends to every reading, and the raw scan of an open room lies far
     from every context taught in narrow scenes; cut at T, every open view is the same and the
-    heading decides (a departure from eq. 5.5's all-far case). ``nearness``: see
-    :class:`Context`."""
-    return new_brain(THRESHOLD, reach=THRESHOLD, nearness=nearness)
+    heading decides (a departure from eq. 5.5's all-far case). ``nearness`` and ``widen``: see
+    :func:`new_brain`."""
+    return new_brain(THRESHOLD, reach=THRESHOLD, nearness=nearness, widen=widen)
 
 
 def avoidance_teacher(robot: RobotSpec | None = None) -> Oracle:
