@@ -29,7 +29,7 @@ visit ending at the goal, at a collision, after 100 s or once the robot has stoo
 (:data:`STOOD`). The teacher's stands are executed but not learned (:data:`LEARNS_STANDS`).
 Its settings (the brain's attention threshold and reach, the passes over the worlds, the
 standing that ends a visit, whether stands are learned, the veto's fallback, the caution's
-distance) were chosen by
+distance, the scan's nearness and widening) were chosen by
 ``bench/barn_tuning.py``, on a brain taught on 225 of those worlds and driven on the other 25
 (:data:`TUNING_WORLDS`).
 """
