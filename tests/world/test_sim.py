@@ -207,22 +207,38 @@ def test_the_robot_description_carries_the_upper_body():
         RobotSpec.jackal().upper_body()
 
 
+def scans(world, cell=None, *, beam_by_beam=False, n=40):
+    """Scans of ``world`` from ``n`` random poses among its segments, with the people, at the
+    index pitch ``cell`` (default the simulator's). A scan of one beam goes through the grid
+    (a scan goes segment by segment only with 2 beams or more a segment, dav_core::geometry)."""
+    s = Simulator(world, seed=0)
+    segs = np.ascontiguousarray(world.segments(unknown=True))
+    index = _core.SegmentIndexCore(segs, cell or index_cell(len(segs), world.size))
+    rng = np.random.default_rng(0)
+    lo, hi = segs[:, :2].min(0), segs[:, :2].max(0)
+    poses = np.column_stack([rng.uniform(lo, hi, (n, 2)), rng.uniform(-np.pi, np.pi, n)])
+    bearings, circles = s.laser.bearings, s.circles()
+    groups = [bearings[i : i + 1] for i in range(len(bearings))] if beam_by_beam else [bearings]
+    return np.array(
+        [np.concatenate([index.scan(tuple(p), b, 50.0, circles) for b in groups]) for p in poses]
+    )
+
+
 @pytest.mark.parametrize("name", ["barn-000", "crowd", "msu-floor2"])
 def test_the_index_pitch_changes_no_range(name):
     world = barn_world(0) if name.startswith("barn") else load_world(name)
-    s = Simulator(world, seed=0)
-    segs = np.ascontiguousarray(world.segments(unknown=True))
-    chosen = index_cell(len(segs), world.size)
-    assert 0.5 <= chosen <= 2.0
-    rng = np.random.default_rng(0)
-    lo, hi = segs[:, :2].min(0), segs[:, :2].max(0)
-    poses = np.column_stack([rng.uniform(lo, hi, (40, 2)), rng.uniform(-np.pi, np.pi, 40)])
-    circles = s.circles()
-
-    def scan_all(cell):
-        index = _core.SegmentIndexCore(segs, cell)
-        return np.array([index.scan(tuple(p), s.laser.bearings, 50.0, circles) for p in poses])
-
-    want = scan_all(chosen)
+    segs = world.segments(unknown=True)
+    assert 0.5 <= index_cell(len(segs), world.size) <= 2.0
+    want = scans(world, beam_by_beam=True)
     for cell in (0.37, 1.0, 3.1):
-        np.testing.assert_array_equal(scan_all(cell), want, err_msg=f"pitch {cell}")
+        got = scans(world, cell, beam_by_beam=True)
+        np.testing.assert_array_equal(got, want, err_msg=f"pitch {cell}")
+
+
+@pytest.mark.parametrize("name", ["crowd", "msu-floor3", "unknown-obstacles", "scenarios-16"])
+def test_a_scan_segment_by_segment_gives_the_grid_s_ranges_to_the_bit(name):
+    world = load_world(name)
+    assert len(world.segments(unknown=True)) <= 361 / 2, "the whole scan must go by segment"
+    by_segment, by_beam = scans(world), scans(world, beam_by_beam=True)
+    np.testing.assert_array_equal(by_segment.view(np.int64), by_beam.view(np.int64))
+    assert (by_segment < 50.0).mean() > 0.5, "most beams must meet something"

@@ -326,6 +326,11 @@ impl SegmentIndex {
 
     /// A whole scan from pose (x, y, yaw): ranges at the given bearings (robot frame), against
     /// the segments and the circles (cx, cy, r), clipped to `max_range`.
+    ///
+    /// With few segments (at most one for every [`BEAMS_PER_SEGMENT`] beams) the scan goes
+    /// segment by segment, testing each against the beams within its angular extent, as it
+    /// does the circles; otherwise beam by beam through the grid. Either way a range is the
+    /// least of the same `ray_segment` values, so the two give the same ranges to the bit.
     pub fn scan(
         &self,
         pose: [f64; 3],
@@ -334,7 +339,6 @@ impl SegmentIndex {
         circles: &[[f64; 3]],
         out: &mut [f64],
     ) {
-        let mut stamp = Stamp::default();
         let o = [pose[0], pose[1]];
         let dirs: Vec<[f64; 2]> = bearings
             .iter()
@@ -343,11 +347,24 @@ impl SegmentIndex {
                 [a.cos(), a.sin()]
             })
             .collect();
-        for (r, &d) in out.iter_mut().zip(&dirs) {
-            *r = self.cast_along(o, d, max_range, &mut stamp);
+        if self.segments.len() * BEAMS_PER_SEGMENT <= bearings.len() {
+            out.fill(max_range);
+            for s in &self.segments {
+                let (centre, half) = segment_extent(o, s);
+                for run in beams_within(bearings, centre - pose[2], half) {
+                    for (r, &d) in out[run.clone()].iter_mut().zip(&dirs[run]) {
+                        if let Some(t) = ray_segment(o, d, s) {
+                            *r = r.min(t);
+                        }
+                    }
+                }
+            }
+        } else {
+            let mut stamp = Stamp::default();
+            for (r, &d) in out.iter_mut().zip(&dirs) {
+                *r = self.cast_along(o, d, max_range, &mut stamp);
+            }
         }
-        // Each circle can only shadow the beams within its angular extent as seen from the
-        // sensor; bearings are sorted, so those beams form one run found by bisection.
         for c in circles {
             let (dx, dy) = (c[0] - o[0], c[1] - o[1]);
             let dist = dx.hypot(dy);
@@ -359,12 +376,8 @@ impl SegmentIndex {
             } else {
                 (c[2] / dist).asin()
             };
-            let centre = dy.atan2(dx) - pose[2];
-            for k in -1..=1 {
-                let mid = centre + k as f64 * std::f64::consts::TAU;
-                let lo = bearings.partition_point(|&b| b < mid - half - 1e-12);
-                let hi = bearings.partition_point(|&b| b <= mid + half + 1e-12);
-                for (r, &d) in out[lo..hi].iter_mut().zip(&dirs[lo..hi]) {
+            for run in beams_within(bearings, dy.atan2(dx) - pose[2], half) {
+                for (r, &d) in out[run.clone()].iter_mut().zip(&dirs[run]) {
                     if let Some(t) = ray_circle(o, d, c) {
                         *r = r.min(t);
                     }
@@ -424,6 +437,49 @@ impl SegmentIndex {
         }
         best.sqrt()
     }
+}
+
+/// A scan goes segment by segment when it has at least this many beams a segment (see
+/// [`SegmentIndex::scan`]): a segment costs two `atan2` and a test of each beam within its
+/// extent, a beam through the grid a walk through its cells, and for a half turn of 361 beams
+/// the two cost about the same between 180 and 360 segments.
+pub const BEAMS_PER_SEGMENT: usize = 2;
+
+/// The direction (world frame) of the middle of the segment `s` seen from `o`, and half the
+/// angle it subtends: every ray from `o` that meets it lies within. A segment that subtends
+/// nearly a half turn or more (`o` on it or beside it) is given the whole turn.
+fn segment_extent(o: [f64; 2], s: &Segment) -> (f64, f64) {
+    let (a, b) = ([s[0] - o[0], s[1] - o[1]], [s[2] - o[0], s[3] - o[1]]);
+    let from = a[1].atan2(a[0]);
+    let span = (b[1].atan2(b[0]) - from + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+        - std::f64::consts::PI;
+    let touching = a[0].hypot(a[1]) < 1e-9 || b[0].hypot(b[1]) < 1e-9;
+    if touching || span.abs() >= 3.0 {
+        (from, std::f64::consts::PI)
+    } else {
+        (from + span / 2.0, span.abs() / 2.0)
+    }
+}
+
+/// The runs of the sorted `bearings` within `half` (plus a hair) of `centre`, taken a turn
+/// either way: a half of pi or more is every bearing, once.
+fn beams_within(
+    bearings: &[f64],
+    centre: f64,
+    half: f64,
+) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+    let whole = half >= std::f64::consts::PI;
+    let centre =
+        (centre + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+    (-1..=1).filter_map(move |k: i32| {
+        if whole {
+            return (k == 0).then_some(0..bearings.len());
+        }
+        let mid = centre + k as f64 * std::f64::consts::TAU;
+        let lo = bearings.partition_point(|&b| b < mid - half - 1e-12);
+        let hi = bearings.partition_point(|&b| b <= mid + half + 1e-12);
+        (lo < hi).then_some(lo..hi)
+    })
 }
 
 /// Marks which segments one ray has already tested (a segment may lie in many cells).
@@ -533,6 +589,53 @@ mod tests {
                 "{got} vs {brute} from ({x}, {y}) at {a}"
             );
         }
+    }
+
+    #[test]
+    fn a_scan_segment_by_segment_gives_the_grid_s_ranges_to_the_bit() {
+        let mut seed = 777u64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % 1_000_000) as f64 / 1_000_000.0
+        };
+        let mut segs: Vec<Segment> = (0..80)
+            .map(|_| {
+                let (x, y) = (rnd() * 20.0, rnd() * 15.0);
+                [x, y, x + (rnd() - 0.5) * 6.0, y + (rnd() - 0.5) * 6.0]
+            })
+            .collect();
+        segs.push([3.0, 3.0, 3.0, 3.0]); // a point
+        let idx = SegmentIndex::new(segs.clone(), 1.0).unwrap();
+        let n = 361;
+        assert!(
+            segs.len() * BEAMS_PER_SEGMENT <= n,
+            "the scan must go by segment"
+        );
+        let step = std::f64::consts::TAU / (n - 1) as f64;
+        let bearings: Vec<f64> = (0..n)
+            .map(|i| -std::f64::consts::PI + i as f64 * step)
+            .collect();
+        // poses anywhere, with any yaw (unwrapped too), on a segment's end and on its middle
+        let mut poses: Vec<[f64; 3]> = (0..300)
+            .map(|_| [rnd() * 24.0 - 2.0, rnd() * 19.0 - 2.0, (rnd() - 0.5) * 20.0])
+            .collect();
+        let s = segs[0];
+        poses.push([s[0], s[1], 0.3]);
+        poses.push([(s[0] + s[2]) / 2.0, (s[1] + s[3]) / 2.0, -2.0]);
+        poses.push([3.0, 3.0, 1.0]);
+        let (mut out, mut st) = (vec![0.0; n], Stamp::default());
+        let mut hits = 0;
+        for p in poses {
+            idx.scan(p, &bearings, 12.0, &[], &mut out);
+            for (i, &b) in bearings.iter().enumerate() {
+                let grid = idx.cast(p[0], p[1], p[2] + b, 12.0, &mut st);
+                assert_eq!(out[i].to_bits(), grid.to_bits(), "beam {i} from {p:?}");
+                hits += usize::from(out[i] < 12.0);
+            }
+        }
+        assert!(hits > 50_000, "{hits} beams hit a segment");
     }
 
     #[test]

@@ -56,8 +56,8 @@ class Laser:
     ) -> np.ndarray:
         """One scan from the true pose against the world's segments and the people (circles)."""
         noise = rng.normal(0.0, self.noise_sd, size=self.n_beams) if self.noise_sd > 0 else None
-        x, y, yaw = (float(v) for v in pose)
-        ranges = index.scan((x, y, yaw), self.bearings, self.max_range, circles, noise)
+        pose = np.asarray(pose, dtype=np.float64).tolist()
+        ranges = index.scan(pose, self.bearings, self.max_range, circles, noise)
         if self.dropout > 0:
             ranges[rng.random(ranges.shape) < self.dropout] = self.max_range
         return ranges

@@ -71,21 +71,27 @@ class Crowd:
             np.array([p.radius for p in people], dtype=np.float64),
             np.array([p.sidestep for p in people], dtype=np.float64),
         )
-        self._circles = self.core.circles()
+        self._update()
+
+    def _update(self) -> None:
+        """``people``: the people as (cx, cy, r) rows, read-only, shared with the core's calls
+        (a step replaces it)."""
+        self.people = self.core.circles()
+        self.people.flags.writeable = False
 
     def __len__(self) -> int:
-        return len(self._circles)
+        return len(self.people)
 
-    def step(self, dt: float, pose, footprint, walls: _core.SegmentIndexCore) -> None:
-        """Everyone steps on for ``dt`` seconds, the robot's ``footprint`` at ``pose``."""
+    def step(self, dt: float, pose, half, walls: _core.SegmentIndexCore) -> None:
+        """Everyone steps on for ``dt`` seconds, the robot's footprint of half sizes ``half``
+        (length / 2, width / 2) at ``pose`` (x, y, yaw)."""
         if len(self):
-            half = (footprint.length / 2, footprint.width / 2)
-            self.core.step(dt, tuple(pose), half, walls)
-            self._circles = self.core.circles()
+            self.core.step(dt, pose, half, walls)
+            self._update()
 
     def circles(self) -> np.ndarray:
         """The people as (cx, cy, r) rows (a copy)."""
-        return self._circles.copy()
+        return self.people.copy()
 
 
 @dataclass
@@ -129,8 +135,9 @@ class Simulator:
         segs = np.ascontiguousarray(world.segments(unknown=True))
         self.index = _core.SegmentIndexCore(segs, index_cell(len(segs), world.size))
         foot, lim = self.footprint, self.limits
+        self._half = (foot.half_length, foot.half_width)
         self._body = _core.KinematicBaseCore(
-            (foot.half_length, foot.half_width), (lim.accel, lim.accel, lim.alpha), self.base.dims
+            self._half, (lim.accel, lim.accel, lim.alpha), self.base.dims
         )
         self.solid = shapely.union_all([shapely.Polygon(o.polygon) for o in world.obstacles])
         self.reset(start, seed=seed)
@@ -247,13 +254,13 @@ class Simulator:
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be a positive number of seconds, got {dt}")
         target = self._target(command)
-        self.crowd.step(dt, self.pose, self.footprint, self.index)
+        self.crowd.step(dt, self.pose.tolist(), self._half, self.index)
         noise = (
             self.rng.normal(0.0, self.encoder_noise, size=8)
             if self.encoder_noise > 0
             else np.zeros(8)
         )
-        odometry = tuple(self.odometry.tolist())
+        odometry = self.odometry.tolist()
         if self.dynamics:
             q_dot, collision = self._drive_dynamics(target, dt)
             q_dot = q_dot + noise
@@ -263,14 +270,14 @@ class Simulator:
         else:
             pose, velocity, phi, q_dot, estimate, odometry, collision = self._body.step(
                 self.index,
-                self.crowd.circles(),
-                tuple(self.pose.tolist()),
-                tuple(self.velocity.tolist()),
-                tuple(self.phi.tolist()),
+                self.crowd.people,
+                self.pose.tolist(),
+                self.velocity.tolist(),
+                self.phi.tolist(),
                 odometry,
                 target,
                 dt,
-                tuple(noise.tolist()),
+                noise.tolist(),
             )
             self.pose, self.velocity, self.phi = np.array(pose), np.array(velocity), np.array(phi)
         self.pose[2] = wrap(self.pose[2])
@@ -278,7 +285,7 @@ class Simulator:
         self.time += dt
         new_scan = self.time + 1e-9 >= self._next_scan
         if new_scan:
-            self.scan = self.laser.measure(self.index, self.pose, self.circles(), self.rng)
+            self.scan = self.laser.measure(self.index, self.pose, self.crowd.people, self.rng)
             self._next_scan += 1.0 / self.laser.rate_hz
         return self._result(np.array(q_dot), np.array(estimate), collision, new_scan)
 
