@@ -513,6 +513,16 @@ impl Stamp {
 mod tests {
     use super::*;
 
+    /// Uniform numbers in [0, 1) from a xorshift generator seeded with `seed`.
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % 1_000_000) as f64 / 1_000_000.0
+        }
+    }
+
     fn box_world() -> SegmentIndex {
         // A 10 x 6 box.
         let segs = vec![
@@ -561,13 +571,7 @@ mod tests {
 
     #[test]
     fn the_index_agrees_with_brute_force_on_random_segments() {
-        let mut seed = 12345u64;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed % 1_000_000) as f64 / 1_000_000.0
-        };
+        let mut rnd = uniform(12345);
         let segs: Vec<Segment> = (0..300)
             .map(|_| {
                 let (x, y) = (rnd() * 40.0, rnd() * 30.0);
@@ -593,13 +597,7 @@ mod tests {
 
     #[test]
     fn a_scan_segment_by_segment_gives_the_grid_s_ranges_to_the_bit() {
-        let mut seed = 777u64;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed % 1_000_000) as f64 / 1_000_000.0
-        };
+        let mut rnd = uniform(777);
         let mut segs: Vec<Segment> = (0..80)
             .map(|_| {
                 let (x, y) = (rnd() * 20.0, rnd() * 15.0);
