@@ -7,7 +7,14 @@
 2. One 361-beam scan in a world of 1,000 segments and 20 people: our Rust index against a
    straightforward numpy vectorised ray-segment intersection and against shapely 2.
 
-    python bench/sim.py [--steps 3000]
+``--record FILE`` writes instead every step of 2,000 in five worlds (scan, pose, odometry,
+encoder rates, velocity estimate, collision, people) to FILE (.npz), and ``--compare FILE``
+tells which worlds' steps differ from a recording by a single bit (exit status 1 if any do):
+a change meant to make the simulator faster must leave them as they were. To compare with an
+older commit, run this file's ``--record`` in a checkout of that commit (it uses only the
+simulator's public API).
+
+    python bench/sim.py [--steps 3000] [--record FILE | --compare FILE]
 """
 
 from __future__ import annotations
@@ -30,6 +37,7 @@ from _report import report  # noqa: E402
 
 from dav import _core  # noqa: E402
 from dav.world import Person, load_world  # noqa: E402
+from dav.world.barn import barn_world  # noqa: E402
 from dav.world.laser import Laser  # noqa: E402
 from dav.world.sim import Simulator  # noqa: E402
 
@@ -125,6 +133,45 @@ def bench_irsim(world, steps: int) -> float | str:
     return rate
 
 
+def trajectories(steps: int = 2000) -> dict[str, np.ndarray]:
+    """Each step's scan, pose, odometry, encoder rates, velocity estimate, collision and people,
+    one row a step, weaving at 0.5 m/s (a reset after every seventh collision) in the bench's
+    world, ``crowd``, ``corridor-obstacles``, ``msu-floor3`` and BARN's world 7."""
+    worlds = {
+        "bench": crowded_world(),
+        "crowd": load_world("crowd"),
+        "corridor-obstacles": load_world("corridor-obstacles"),
+        "msu-floor3": load_world("msu-floor3"),
+        "barn-007": barn_world(7),
+    }
+    out = {}
+    for name, world in worlds.items():
+        sim, rows = Simulator(world, seed=3), []
+        for i in range(steps):
+            r = sim.step((0.5, 0.5 if (i // 30) % 2 else -0.5))
+            state = [r.scan, r.pose, r.odometry, r.q_dot, r.velocity, [r.collision]]
+            rows.append(np.concatenate([*state, sim.circles().ravel()]))
+            if r.collision and i % 7 == 0:
+                sim.reset()
+        out[name] = np.array(rows)
+    return out
+
+
+def compare(path: Path) -> None:
+    """Which worlds' steps differ, bit for bit, from the recording at ``path``."""
+    want, got = np.load(path), trajectories()
+    differ = [
+        name
+        for name in got
+        if name not in want
+        or want[name].shape != got[name].shape
+        or not np.array_equal(want[name].view(np.int64), got[name].view(np.int64))
+    ]
+    for name in got:
+        print(f"{name}: {'DIFFERS' if name in differ else 'the same to the bit'}")
+    raise SystemExit(1 if differ else 0)
+
+
 def random_segments(n: int, rng) -> np.ndarray:
     xy = rng.uniform([0, 0], [43, 30], size=(n, 2))
     ang = rng.uniform(0, math.pi, n)
@@ -169,7 +216,15 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--out", type=Path, default=Path("results/bench/sim.json"))
+    which = ap.add_mutually_exclusive_group()
+    which.add_argument("--record", type=Path, metavar="FILE", help="write the steps to FILE")
+    which.add_argument("--compare", type=Path, metavar="FILE", help="compare with FILE")
     args = ap.parse_args()
+    if args.record:
+        np.savez(args.record, **trajectories())
+        return
+    if args.compare:
+        compare(args.compare)
     world = crowded_world()
     rows = {
         "ours_steps_per_s": bench_ours(world, args.steps),
