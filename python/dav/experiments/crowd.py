@@ -60,7 +60,7 @@ TUNING_WORLD = "tuning-crowd-drive"
 # stands, and a brain that learned it stands wherever it comes to rest among them.
 LEARNS_STANDS = False
 TRACKING = 1.0  # s a walker's way is kept clear by the tracking teacher, driving alone
-CAUTION = Caution(distance=0.6)  # BARN's distance, by the distance alone (its tuning row)
+CAUTION = Caution(distance=0.6)  # by the distance alone: its tuning row (BARN's until stop 35)
 NAMES = DRIVER_NAMES | {
     "cautious": "learned navigator, cautious where unfamiliar",
     "guarded": "learned navigator behind the innate veto",
