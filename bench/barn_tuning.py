@@ -24,11 +24,14 @@ without one, 6 runs a world (about 20 minutes on two cores). With ``--widenings`
 brain for each width of WIDENINGS (the scan eroded over that many beams either side,
 ``Brain(widen=...)``) and drives it alone, behind the veto and cautious at each distance of
 WIDENED_CAUTIONS, 6 runs a world (about 25 minutes on two cores).
+With ``--collisions`` it drives the brain taught as the experiment teaches alone and
+cautious, 6 runs a world, and tells of each collision what the robot was doing (its executed
+speed and turn) and which part of its footprint was nearest an obstacle (about 3 minutes).
 ``--seed N`` teaches with seed N instead of 100; ``--rows a,b`` runs only the rows whose names hold
 ``a`` or ``b``.
 
-    python bench/barn_tuning.py [--brains | --drivers | --guards | --cautions | --widenings]
-                                [--seed 100] [--rows a,b]
+    python bench/barn_tuning.py [--brains | --drivers | --guards | --cautions | --widenings
+                                 | --collisions] [--seed 100] [--rows a,b]
 """
 
 from __future__ import annotations
@@ -47,6 +50,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 from _report import report  # noqa: E402
 
+from dav import _core  # noqa: E402
 from dav.experiments import barn  # noqa: E402
 from dav.nav import presets  # noqa: E402
 from dav.nav.caution import Caution  # noqa: E402
@@ -254,6 +258,73 @@ def widened(widen: int) -> dict[str, dict]:
     return out
 
 
+def nearest_part(world, pose) -> str:
+    """The part of the Jackal's footprint at ``pose`` nearest a wall or cylinder of ``world``:
+    a front or rear corner (within 5 cm of both a side and an end), a side, the front or the
+    rear, from points 1 cm apart round its edge."""
+    index = _core.SegmentIndexCore(np.ascontiguousarray(world.segments()), 0.5)
+    hl, hw = barn.JACKAL.footprint.half_length, barn.JACKAL.footprint.half_width
+    xs, ys = np.arange(-hl, hl + 1e-9, 0.01), np.arange(-hw, hw + 1e-9, 0.01)
+    edge = np.vstack(
+        [np.column_stack([xs, np.full_like(xs, y)]) for y in (-hw, hw)]
+        + [np.column_stack([np.full_like(ys, x), ys]) for x in (-hl, hl)]
+    )
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    gaps = [index.clearance(pose[0] + c * x - s * y, pose[1] + s * x + c * y, 2.0) for x, y in edge]
+    x, y = edge[int(np.argmin(gaps))]
+    end = "front" if x > 0 else "rear"
+    if abs(x) >= hl - 0.05 and abs(y) >= hw - 0.05:
+        return f"{end} corner"
+    return end if abs(x) >= hl - 1e-9 else "side"
+
+
+def motion(v: float, omega: float) -> str:
+    """The executed action's kind: turning at a crawl, driving, or neither."""
+    if abs(v) <= 0.25 and abs(omega) >= 0.5:
+        return "turning at a crawl (|v| <= 0.25 m/s, |omega| >= 0.5 rad/s)"
+    return "driving (v > 0.25 m/s)" if v > 0.25 else "slow, turning little"
+
+
+def collision_run(run: tuple) -> dict | None:
+    """One tuning run of :func:`collisions`: its collision's motion and nearest part, if any."""
+    index, _, driver, path, seed, folder = run
+    seen = []
+    world, r = barn.drive_world(index, driver, path, seed, folder, on_cycle=seen.append)
+    if not r.collisions:
+        return None
+    last = seen[-1]
+    v, omega = (float(a) for a in last.action)
+    return {
+        "motion": motion(v, omega),
+        "part": nearest_part(world, last.result.pose),
+        "speed": abs(v),
+        "turn": abs(omega),
+        "nearest": float(np.min(last.scan)),
+    }
+
+
+def collisions() -> dict[str, str]:
+    """The brain taught as the experiment teaches, alone and cautious: its collisions told
+    by motion and by the footprint's part nearest an obstacle."""
+    rows = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        path = taught(next(iter(BRAINS)), tmp)
+        for driver in ("learned", "cautious"):
+            runs = tuning_runs(driver, path, CAUTION_RUNS)
+            with Pool(2) as pool:
+                hits = [h for h in pool.map(collision_run, runs) if h]
+            rows[f"{driver}: collisions in {len(runs)} runs"] = len(hits)
+            for key in ("motion", "part"):
+                for kind in sorted({h[key] for h in hits}):
+                    rows[f"{driver}: {kind}"] = sum(h[key] == kind for h in hits)
+            for key, unit in (("speed", "m/s"), ("turn", "rad/s"), ("nearest", "m")):
+                values = [h[key] for h in hits] or [float("nan")]
+                rows[f"{driver}: {key} ({unit}), least-most"] = (
+                    f"{min(values):.2f}-{max(values):.2f}"
+                )
+    return rows
+
+
 def window(name: str) -> dict:
     slow_clearance, slowest, keep_moving = WINDOWS[name]
     # this process's BARN window, which barn.one_run drives
@@ -287,7 +358,8 @@ def line(r: dict) -> str:
 def options() -> argparse.Namespace:
     parser = argparse.ArgumentParser(description="BARN's tuning split (see the module docstring)")
     which = parser.add_mutually_exclusive_group()
-    for flag in ("--brains", "--drivers", "--guards", "--cautions", "--widenings"):
+    flags = ("--brains", "--drivers", "--guards", "--cautions", "--widenings", "--collisions")
+    for flag in flags:
         which.add_argument(flag, action="store_true")
     parser.add_argument("--seed", type=int, default=SEED, help="the teaching seed")
     parser.add_argument("--rows", type=lambda s: s.split(","), help="words a row's name holds")
@@ -301,6 +373,10 @@ def main() -> None:
     worlds = len(barn.TUNING_WORLDS)
     title = f"BARN's tuning split: {worlds} worlds x {RUNS} runs, taught on {len(TEACH)}"
     title += f" (seed {SEED})"
+    if args.collisions:
+        title = title.replace(f"x {RUNS} runs", f"x {CAUTION_RUNS} runs")
+        report(collisions(), title, Path(f"results/bench/barn_tuning_collisions-{SEED}.json"))
+        return
     if args.guards:
         rows = {name: line(r) for name, r in guarded().items()}
         report(rows, title, Path(f"results/bench/barn_tuning_guards-{SEED}.json"))

@@ -191,8 +191,9 @@ def taught_brain(path) -> Brain:
     return _loaded(str(path), (info.st_mtime_ns, info.st_size))
 
 
-def one_run(args) -> dict:
-    index, run, driver, brain_path, seed, folder = args
+def drive_world(index, driver, brain_path, seed, folder, on_cycle=None):
+    """One run of ``driver`` in world ``index`` by the benchmark's rules: (its world, its
+    :class:`RunResult`); ``on_cycle`` sees every cycle."""
     world = barn_world(index, folder)
     sim = Simulator(world, seed=seed, robot=JACKAL)
     planner = laser_planner(world)
@@ -217,7 +218,14 @@ def one_run(args) -> dict:
         goal_radius=1.0,
         planner=planner,
         scope=5.0,
+        on_cycle=on_cycle,
     )
+    return world, r
+
+
+def one_run(args) -> dict:
+    index, run, driver, brain_path, seed, folder = args
+    world, r = drive_world(index, driver, brain_path, seed, folder)
     ot = world.benchmarks["barn"]["path_length_m"] / 2.0
     score = {c: float(r.success) * ot / float(np.clip(r.time, c * ot, 8 * ot)) for c in (2, 4)}
     return {
