@@ -351,13 +351,8 @@ impl SegmentIndex {
             out.fill(max_range);
             for s in &self.segments {
                 let (centre, half) = segment_extent(o, s);
-                for run in beams_within(bearings, centre - pose[2], half) {
-                    for (r, &d) in out[run.clone()].iter_mut().zip(&dirs[run]) {
-                        if let Some(t) = ray_segment(o, d, s) {
-                            *r = r.min(t);
-                        }
-                    }
-                }
+                let runs = beams_within(bearings, centre - pose[2], half);
+                shade(out, &dirs, runs, |d| ray_segment(o, d, s));
             }
         } else {
             let mut stamp = Stamp::default();
@@ -376,13 +371,8 @@ impl SegmentIndex {
             } else {
                 (c[2] / dist).asin()
             };
-            for run in beams_within(bearings, dy.atan2(dx) - pose[2], half) {
-                for (r, &d) in out[run.clone()].iter_mut().zip(&dirs[run]) {
-                    if let Some(t) = ray_circle(o, d, c) {
-                        *r = r.min(t);
-                    }
-                }
-            }
+            let runs = beams_within(bearings, dy.atan2(dx) - pose[2], half);
+            shade(out, &dirs, runs, |d| ray_circle(o, d, c));
         }
     }
 
@@ -441,8 +431,9 @@ impl SegmentIndex {
 
 /// A scan goes segment by segment when it has at least this many beams a segment (see
 /// [`SegmentIndex::scan`]): a segment costs two `atan2` and a test of each beam within its
-/// extent, a beam through the grid a walk through its cells, and for a half turn of 361 beams
-/// the two cost about the same between 180 and 360 segments.
+/// extent, a beam through the grid a walk through its cells up to its first hit. With Dav's
+/// 361 beams every world of the thesis (4-130 segments) goes by segment; BARN's (2,500, where
+/// each beam stops within a few cells) keeps the grid.
 pub const BEAMS_PER_SEGMENT: usize = 2;
 
 /// The direction (world frame) of the middle of the segment `s` seen from `o`, and half the
@@ -480,6 +471,23 @@ fn beams_within(
         let hi = bearings.partition_point(|&b| b <= mid + half + 1e-12);
         (lo < hi).then_some(lo..hi)
     })
+}
+
+/// Brings each range of the beams in `runs` down to where the beam along `dirs` meets a
+/// shape (`hit`: the distance, if it does).
+fn shade(
+    out: &mut [f64],
+    dirs: &[[f64; 2]],
+    runs: impl Iterator<Item = std::ops::Range<usize>>,
+    hit: impl Fn([f64; 2]) -> Option<f64>,
+) {
+    for run in runs {
+        for (r, &d) in out[run.clone()].iter_mut().zip(&dirs[run]) {
+            if let Some(t) = hit(d) {
+                *r = r.min(t);
+            }
+        }
+    }
 }
 
 /// Marks which segments one ray has already tested (a segment may lie in many cells).
