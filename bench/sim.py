@@ -159,7 +159,11 @@ def trajectories(steps: int = 2000) -> dict[str, np.ndarray]:
 
 def compare(path: Path) -> None:
     """Which worlds' steps differ, bit for bit, from the recording at ``path``."""
-    want, got = np.load(path), trajectories()
+    try:
+        want = np.load(path)
+    except (OSError, ValueError) as e:
+        raise SystemExit(f"--compare {path}: not a recording of --record ({e})") from None
+    got = trajectories()
     differ = [
         name
         for name in got
