@@ -26,7 +26,9 @@ brain for each width of WIDENINGS (the scan eroded over that many beams either s
 WIDENED_CAUTIONS, 6 runs a world (about 25 minutes on two cores).
 With ``--collisions`` it drives the brain taught as the experiment teaches alone and
 cautious, 6 runs a world, and tells of each collision what the robot was doing (its executed
-speed and turn) and which part of its footprint was nearest an obstacle (about 3 minutes).
+speed and turn), which part of its footprint was nearest an obstacle, whether the teacher,
+asked in the last cycle, would have let the brain's action through, and whether the teacher
+would have stood boxed in at any of the last LOOK_BACK cycles (about 3 minutes).
 ``--seed N`` teaches with seed N instead of 100; ``--rows a,b`` runs only the rows whose names hold
 ``a`` or ``b``.
 
@@ -285,8 +287,32 @@ def motion(v: float, omega: float) -> str:
     return "driving (v > 0.25 m/s)" if v > 0.25 else "slow, turning little"
 
 
+LOOK_BACK = 8  # cycles before a collision in which to ask whether the teacher was boxed in
+
+
+def teacher_said(cycles) -> tuple[str, str]:
+    """What the experiment's teacher, asked in each of ``cycles`` (the last ones before a
+    collision), would have done: whether it lets the last one's action through, and whether
+    it stands boxed in (no arc forward, no turn on the spot) at any of them."""
+    teacher, laser = barn.BARN_TEACHER, barn.JACKAL.laser
+
+    def asked(c):
+        return c.scan, laser.bearings, laser.max_range, c.heading, c.velocity
+
+    last = cycles[-1]
+    through = teacher.intervene(last.action, *asked(last)) is None
+    boxed = any(not teacher.action(*asked(c)).any() for c in cycles)
+    return (
+        "the teacher lets its last action through" if through else "the teacher overrules it",
+        f"the teacher stands boxed in within {len(cycles)} cycles"
+        if boxed
+        else f"the teacher never stands in the last {len(cycles)} cycles",
+    )
+
+
 def collision_run(run: tuple) -> dict | None:
-    """One tuning run of :func:`collisions`: its collision's motion and nearest part, if any."""
+    """One tuning run of :func:`collisions`: its collision's motion and nearest part, and what
+    the teacher says of its last cycles (:func:`teacher_said`), if it collides."""
     index, _, driver, path, seed, folder = run
     seen = []
     world, r = barn.drive_world(index, driver, path, seed, folder, on_cycle=seen.append)
@@ -294,9 +320,12 @@ def collision_run(run: tuple) -> dict | None:
         return None
     last = seen[-1]
     v, omega = (float(a) for a in last.action)
+    through, boxed = teacher_said(seen[-LOOK_BACK:])
     return {
         "motion": motion(v, omega),
         "part": nearest_part(world, last.result.pose),
+        "teacher": through,
+        "boxed": boxed,
         "speed": abs(v),
         "turn": abs(omega),
         "nearest": float(np.min(last.scan)),
@@ -305,7 +334,8 @@ def collision_run(run: tuple) -> dict | None:
 
 def collisions() -> dict[str, str]:
     """The brain taught as the experiment teaches, alone and cautious: its collisions told
-    by motion and by the footprint's part nearest an obstacle."""
+    by motion, by the footprint's part nearest an obstacle and by what the teacher says of
+    them."""
     rows = {}
     with tempfile.TemporaryDirectory() as tmp:
         path = taught(next(iter(BRAINS)), tmp)
@@ -314,7 +344,7 @@ def collisions() -> dict[str, str]:
             with Pool(2) as pool:
                 hits = [h for h in pool.map(collision_run, runs) if h]
             rows[f"{driver}: collisions in {len(runs)} runs"] = len(hits)
-            for key in ("motion", "part"):
+            for key in ("motion", "part", "teacher", "boxed"):
                 for kind in sorted({h[key] for h in hits}):
                     rows[f"{driver}: {kind}"] = sum(h[key] == kind for h in hits)
             for key, unit in (("speed", "m/s"), ("turn", "rad/s"), ("nearest", "m")):
