@@ -25,7 +25,8 @@ brain for each width of WIDENINGS (the scan eroded over that many beams either s
 ``Brain(widen=...)``) and drives it alone, behind the veto and cautious at each distance of
 WIDENED_CAUTIONS, 6 runs a world (about 25 minutes on two cores).
 With ``--collisions`` it drives the brain taught as the experiment teaches alone and
-cautious, 6 runs a world, and tells of each collision what the robot was doing (its executed
+cautious, 6 runs a world, reports their success, collision and score, and tells of each
+collision what the robot was doing (its executed
 speed and turn), which part of its footprint was nearest an obstacle, whether the teacher,
 asked in the last cycle, would have let the brain's action through, and whether the teacher
 would have stood boxed in at any of the last LOOK_BACK cycles (about 3 minutes).
@@ -310,18 +311,19 @@ def teacher_said(cycles) -> tuple[str, str]:
     )
 
 
-def collision_run(run: tuple) -> dict | None:
-    """One tuning run of :func:`collisions`: its collision's motion and nearest part, and what
-    the teacher says of its last cycles (:func:`teacher_said`), if it collides."""
+def collision_run(run: tuple) -> tuple[dict, dict | None]:
+    """One tuning run of :func:`collisions`: its outcome, and if it collides, its collision's
+    motion and nearest part and what the teacher says of its last cycles
+    (:func:`teacher_said`)."""
     index, _, driver, path, seed, folder = run
     seen = []
     world, r = barn.drive_world(index, driver, path, seed, folder, on_cycle=seen.append)
     if not r.collisions:
-        return None
+        return barn.outcome(world, r), None
     last = seen[-1]
     v, omega = (float(a) for a in last.action)
     through, boxed = teacher_said(seen[-LOOK_BACK:])
-    return {
+    return barn.outcome(world, r), {
         "motion": motion(v, omega),
         "part": nearest_part(world, last.result.pose),
         "teacher": through,
@@ -333,16 +335,18 @@ def collision_run(run: tuple) -> dict | None:
 
 
 def collisions() -> dict[str, str]:
-    """The brain taught as the experiment teaches, alone and cautious: its collisions told
-    by motion, by the footprint's part nearest an obstacle and by what the teacher says of
-    them."""
+    """The brain taught as the experiment teaches, alone and cautious: its success,
+    collision and score, and its collisions told by motion, by the footprint's part nearest
+    an obstacle and by what the teacher says of them."""
     rows = {}
     with tempfile.TemporaryDirectory() as tmp:
         path = taught(next(iter(BRAINS)), tmp)
         for driver in ("learned", "cautious"):
             runs = tuning_runs(driver, path, CAUTION_RUNS)
             with Pool(2) as pool:
-                hits = [h for h in pool.map(collision_run, runs) if h]
+                outcomes, hits = zip(*pool.map(collision_run, runs), strict=True)
+            hits = [h for h in hits if h]
+            rows[f"{driver}: {len(runs)} runs"] = line(rates(list(outcomes)))
             rows[f"{driver}: collisions in {len(runs)} runs"] = len(hits)
             for key in ("motion", "part", "teacher", "boxed"):
                 for kind in sorted({h[key] for h in hits}):

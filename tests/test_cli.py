@@ -230,6 +230,26 @@ def test_experiment_barn_quick(tmp_path):
     assert 0 < m["held_stands"] < 0.1
 
 
+def test_a_barn_run_is_scored_by_the_benchmark_s_formula():
+    from types import SimpleNamespace
+
+    from dav.experiments.barn import outcome
+
+    world = SimpleNamespace(benchmarks={"barn": {"path_length_m": 10.0}})  # OT = 5 s
+
+    def run(success, collisions, time):
+        return SimpleNamespace(success=success, collisions=collisions, time=time)
+
+    # by hand: OT / clip(AT, c OT, 8 OT), for c = 2 (10 s) and c = 4 (20 s); 8 OT = 40 s
+    for time, score, score_4ot in ((7.0, 0.5, 0.25), (30.0, 5 / 30, 5 / 30), (50.0, 0.125, 0.125)):
+        got = outcome(world, run(True, 0, time))
+        assert (got["score"], got["score_4ot"]) == pytest.approx((score, score_4ot))
+        assert got["success"] and not got["collision"] and not got["timeout"]
+    crashed, late = outcome(world, run(False, 1, 12.0)), outcome(world, run(False, 0, 100.0))
+    assert crashed["collision"] and not crashed["timeout"] and crashed["score"] == 0
+    assert late["timeout"] and not late["collision"] and late["score_4ot"] == 0
+
+
 def test_a_taught_brain_is_loaded_once_and_driving_leaves_it_as_it_was(tmp_path):
     from dav.experiments import barn
     from dav.nav import presets

@@ -226,11 +226,14 @@ def drive_world(index, driver, brain_path, seed, folder, on_cycle=None):
 def one_run(args) -> dict:
     index, run, driver, brain_path, seed, folder = args
     world, r = drive_world(index, driver, brain_path, seed, folder)
+    return {"world": index, "run": run} | outcome(world, r)
+
+
+def outcome(world, r) -> dict:
+    """A run's outcome in ``world`` by the benchmark's rules (the module docstring)."""
     ot = world.benchmarks["barn"]["path_length_m"] / 2.0
     score = {c: float(r.success) * ot / float(np.clip(r.time, c * ot, 8 * ot)) for c in (2, 4)}
     return {
-        "world": index,
-        "run": run,
         "success": r.success,
         "collision": r.collisions > 0,
         "timeout": not r.success and r.collisions == 0,
