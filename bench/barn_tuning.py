@@ -26,10 +26,10 @@ brain for each width of WIDENINGS (the scan eroded over that many beams either s
 WIDENED_CAUTIONS, 6 runs a world (about 25 minutes on two cores).
 With ``--collisions`` it drives the brain taught as the experiment teaches alone and
 cautious, 6 runs a world, reports their success, collision and score, and tells of each
-collision what the robot was doing (its executed
-speed and turn), which part of its footprint was nearest an obstacle, whether the teacher,
-asked in the last cycle, would have let the brain's action through, and whether the teacher
-would have stood boxed in at any of the last LOOK_BACK cycles (about 3 minutes).
+collision what the robot was doing (its executed speed and turn), which part of its footprint
+was nearest an obstacle, whether the teacher, asked in the last cycle, would have let the
+brain's action through, and whether the teacher would have stood boxed in at any of the last
+LOOK_BACK cycles (about 3 minutes).
 ``--seed N`` teaches with seed N instead of 100; ``--rows a,b`` runs only the rows whose names hold
 ``a`` or ``b``.
 
