@@ -294,7 +294,8 @@ LOOK_BACK = 8  # cycles before a collision in which to ask whether the teacher w
 def teacher_said(cycles) -> tuple[str, str]:
     """What the experiment's teacher, asked in each of ``cycles`` (the last ones before a
     collision), would have done: whether it lets the last one's action through, and whether
-    it stands boxed in (no arc forward, no turn on the spot) at any of them."""
+    it stands boxed in (no arc forward, no turn on the spot) at any of them. A cycle's heading
+    is the one the teacher is given, since BARN's brain is told the planned heading."""
     teacher, laser = barn.BARN_TEACHER, barn.JACKAL.laser
 
     def asked(c):
