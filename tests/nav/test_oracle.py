@@ -74,6 +74,25 @@ def test_it_creeps_through_a_gap_it_would_not_drive_through():
     assert creeping.action(corridor_scan(bearings, 0.255), bearings, 30.0, 0.0)[0] == 0.0
 
 
+def test_nearer_than_its_margin_it_leaves_only_when_an_arc_no_nearer_is_safe():
+    # A wall along the robot's right side, 0.3 m from its flank (half width 0.35 m): every arc
+    # starts nearer than the 0.5 m margin, so the plain teacher finds none safe and turns on
+    # the spot (never forward); told that no nearer is safe, it drives on, keeping the 0.3 m.
+    bearings = np.linspace(-math.pi / 2, math.pi / 2, 361)
+    s = -np.sin(bearings)
+    ranges = np.where(s > 1e-9, 0.65 / np.maximum(s, 1e-9), 30.0).clip(max=30.0)
+    strict = Oracle(margin=0.5, turn_to_heading=False)
+    assert strict.action(ranges, bearings, 30.0, 0.0)[0] == 0.0
+    leaving = Oracle(margin=0.5, turn_to_heading=False, no_nearer=True)
+    v, w = leaving.action(ranges, bearings, 30.0, 0.0)
+    assert v > 0 and w >= 0  # straight on or away from the wall
+    _, clear = arc_clearance(
+        scan_points(ranges[::2], bearings[::2], 30.0), v, w, 0.35, 0.35, 2.0,
+        dt=0.2, limits=(1.0, 2 * math.pi),
+    )  # fmt: skip
+    assert 0.299 - 1e-3 <= float(clear) < 0.5  # it never comes nearer than where it stood
+
+
 def test_it_lets_through_exactly_the_safe_actions_near_its_own():
     # The robot's arc is checked in the same pass as the teacher's fan: whatever the scan, an
     # action passes iff the full check of its arc alone keeps the margin for the horizon and

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dav import _core
-from dav.nav.arcs import arc_fan, scan_points
+from dav.nav.arcs import arc_fan, least_to_keep, scan_points
 from dav.world.robot import RobotSpec
 
 CLEARANCE_CAP = _core.TEACHER_CLEARANCE_CAP  # m: beyond it its scores ignore clearance
@@ -47,6 +47,10 @@ class Oracle:
     # The least clearance (m) its slowest arcs (``speed_step``) must keep: a careful driver
     # creeps through a gap it would not drive through. None: ``margin`` at every speed.
     creep_margin: float | None = None
+    # Already nearer than its margin to something, an arc that brings it no nearer counts as
+    # safe (see :func:`~dav.nav.arcs.least_to_keep`): it can leave a wall it was started
+    # against or a person who stopped beside it. False: it stands there until moved.
+    no_nearer: bool = False
 
     @property
     def v_max(self) -> float:
@@ -90,7 +94,10 @@ class Oracle:
         return scan_points(ranges[::2], bearings[::2], max_range)
 
     def _least(self, pts, velocity) -> float:
-        """The least clearance an arc must keep to count as safe."""
+        """The least clearance an arc must keep to count as safe: the margin, or with
+        ``no_nearer`` the clearance of standing still where that is less."""
+        if self.no_nearer:
+            return least_to_keep(pts, self.robot, self.margin, CLEARANCE_CAP)
         return self.margin
 
     def action(

@@ -16,8 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from dav.nav.arcs import least_to_keep
-from dav.nav.oracle import CLEARANCE_CAP, Oracle
+from dav.nav.oracle import Oracle
 from dav.nav.tracking import MovingClusters
 
 
@@ -26,13 +25,10 @@ class YieldingTeacher(Oracle):
     """See the module docstring. One per run: it remembers the scans it has seen."""
 
     predict: float = 1.5  # seconds ahead a walking person's path is kept clear
+    no_nearer: bool = True  # it leaves a person who stopped beside it (see Oracle)
     tracker: MovingClusters = field(default_factory=MovingClusters)
 
     def _points(self, ranges, bearings, max_range: float, velocity) -> np.ndarray:
         self.tracker.update(ranges, bearings, max_range, velocity)
         seen = super()._points(ranges, bearings, max_range, velocity)
         return np.vstack([seen, self.tracker.predicted(self.predict)])
-
-    def _least(self, pts, velocity) -> float:
-        """The margin, or the clearance of standing still where that is less (no nearer)."""
-        return least_to_keep(pts, self.robot, self.margin, CLEARANCE_CAP)
