@@ -387,7 +387,7 @@ def job(args) -> dict[str, dict]:
 
 
 def line(r: dict) -> str:
-    return f"success {r['success']:.2f}, collision {r['collision']:.2f}, score {r['score']:.3f}"
+    return f"success {r['success']:.3f}, collision {r['collision']:.3f}, score {r['score']:.3f}"
 
 
 def options() -> argparse.Namespace:

@@ -74,11 +74,12 @@ PUBLISHED_DWA = {
 
 
 # Chosen on BARN's tuning split (bench/barn_tuning.py; none of its worlds is in the test
-# subset). The teacher keeps 0.1 m and creeps through a gap at 0.05 m, and lets through a
-# brain's action only within 0.12 m/s and 0.18 rad/s of its own; the window's speed follows
-# the clutter and, able to move, it moves.
+# subset). The teacher keeps 0.1 m and creeps through a gap at 0.05 m, leaves a place where
+# it stands nearer than that by an arc that comes no nearer (where the brain drove it), and
+# lets through a brain's action only within 0.12 m/s and 0.18 rad/s of its own; the window's
+# speed follows the clutter and, able to move, it moves.
 BARN_TEACHER = Oracle(  # teaches, and drives itself (where its tolerances play no part)
-    JACKAL, margin=0.1, creep_margin=0.05, tolerance_v=0.12, tolerance_omega=0.18
+    JACKAL, margin=0.1, creep_margin=0.05, tolerance_v=0.12, tolerance_omega=0.18, no_nearer=True
 )
 BARN_DWA = DynamicWindow(
     JACKAL, margin=0.05, horizon=1.0, slow_clearance=3.0, slowest=0.05, keep_moving=True
