@@ -11,22 +11,28 @@ reports) for 3 minutes, once with every choice as the experiment makes it and on
 * the teacher keeps 0.5 m from what it sees (undone: the oracle's default 0.2 m);
 * the velocity part of the context weighs 0.2 (undone: 1, eq. 5.1's equal weights).
 
-The scripted teacher itself drives the same starts as a reference. A run succeeds as in the
-experiment: 3 minutes without a collision, at 0.3 m/s on average. This bench runs on the
-tuning split only (teaching seed 1000, the starts of that seed, the tuning world), which shares
-no seed, start or world with the experiment's evaluation (seeds 0, 1, ... in
-``corridor-obstacles``). About 6 minutes.
+Two teachers tried and not kept are taught with too: one that, nearer than its 0.5 m to
+something, may still take an arc that comes no nearer (``Oracle(no_nearer=True)``; the
+experiment's stands there), and that one creeping at 0.2 m through gaps it would not drive
+through. The scripted teachers themselves drive the same starts as a reference. A run
+succeeds as in the experiment: 3 minutes without a collision, at 0.3 m/s on average. This
+bench runs on the tuning split only (teaching seed 1000, the starts of that seed, the tuning
+world), which shares no seed, start or world with the experiment's evaluation (seeds 0, 1,
+... in ``corridor-obstacles``). ``--seed N`` teaches with seed N instead of 1000 (the starts and the
+simulator's seeds stay the tuning seed's). About 9 minutes.
 
-    python bench/attention_levers.py
+    python bench/attention_levers.py [--seed 1000]
 """
 
 from __future__ import annotations
 
+import argparse
 import os
 
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
 
+from dataclasses import replace  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -84,25 +90,37 @@ TUNING_WORLD = "tuning-corridors"  # the experiment reports corridor-obstacles
 
 
 def main() -> None:
-    ctx = Context("attention-levers", False, TUNING_SEED, Path("results/bench"))
+    parser = argparse.ArgumentParser(description="the attention experiment's tuning split")
+    parser.add_argument("--seed", type=int, default=TUNING_SEED, help="the teaching seed")
+    seed = parser.parse_args().seed
     world = load_world(TUNING_WORLD)
-    starts = at.free_starts(world, 40, ctx.rng(7))
+    starts = at.free_starts(world, 40, Context("starts", False, TUNING_SEED, Path()).rng(7))
+    ctx = Context("attention-levers", False, seed, Path("results/bench"))
     teacher = presets.avoidance_teacher()
     narrow = Oracle(tolerance_v=teacher.tolerance_v, tolerance_omega=teacher.tolerance_omega)
-    rows = {"scripted teacher (0.5 m)": wander(world, starts, brain=None, controller=teacher)}
+    leaving = replace(teacher, no_nearer=True)
+    creeping = replace(leaving, creep_margin=0.2)
+    drivers = {"(0.5 m)": teacher, "leaving no nearer": leaving, "also creeping at 0.2 m": creeping}
+    rows = {
+        f"scripted teacher {name}": wander(world, starts, brain=None, controller=driver)
+        for name, driver in drivers.items()
+    }
     variants = {
         "as the experiment teaches it": {},
         "statistics never held": {"kind": DriftingBrain},
         "teacher keeps 0.2 m": {"teacher": narrow},
         "velocity weighted 1": {"velocity_weight": 1.0},
+        "teacher leaves no nearer (not kept)": {"teacher": leaving},
+        "teacher leaves no nearer and creeps at 0.2 m (not kept)": {"teacher": creeping},
     }
     for name, options in variants.items():
         rows[name] = wander(world, starts, brain=taught(ctx, **options))
         print(name, rows[name], flush=True)
     report(
         rows,
-        f"attention experiment: the attentive tree over 40 starts in {TUNING_WORLD}",
-        ctx.out / "levers.json",
+        f"attention experiment: the attentive tree over 40 starts in {TUNING_WORLD}, taught"
+        f" with seed {seed}",
+        ctx.out / f"levers-{seed}.json",
     )
 
 
