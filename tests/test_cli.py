@@ -226,8 +226,9 @@ def test_experiment_barn_quick(tmp_path):
     assert m["oracle_collision"] == 0 and m["oracle_success"] >= 0.6
     assert m["guarded_collision"] == 0 and m["guarded_success"] >= m["learned_success"]
     assert m["teaching_wall_seconds"] > 0 and m["guarded_wall_seconds"] > 0
-    # Boxed in now and then, the teacher held the robot; nearly all it imposed was driving.
-    assert 0 < m["held_stands"] < 0.1
+    # Nearly all the teacher imposed was driving: it holds the robot only where it stands
+    # boxed in, and it leaves a place nearer than its margin instead of standing there.
+    assert m["held_stands"] < 0.1
 
 
 def test_a_barn_run_is_scored_by_the_benchmark_s_formula():
