@@ -18,8 +18,8 @@ through. The scripted teachers themselves drive the same starts as a reference. 
 succeeds as in the experiment: 3 minutes without a collision, at 0.3 m/s on average. This
 bench runs on the tuning split only (teaching seed 1000, the starts of that seed, the tuning
 world), which shares no seed, start or world with the experiment's evaluation (seeds 0, 1,
-... in ``corridor-obstacles``). ``--seed N`` teaches with seed N instead of 1000 (the starts and the
-simulator's seeds stay the tuning seed's). About 9 minutes.
+... in ``corridor-obstacles``). ``--seed N`` teaches with seed N instead of 1000 (the starts
+and the simulator's seeds stay the tuning seed's). About 9 minutes.
 
     python bench/attention_levers.py [--seed 1000]
 """

@@ -139,17 +139,20 @@ def test_experiment_crowd_quick(tmp_path):
     assert (tmp_path / "brain-crowd.dav").exists()
 
 
+class Halting:
+    """A teacher that stands every other cycle and else creeps on at 0.2 m/s."""
+
+    def __init__(self):
+        self.cycles = 0
+
+    def intervene(self, robot_action, ranges, bearings, max_range, heading, velocity):
+        self.cycles += 1
+        return np.array([0.0 if self.cycles % 2 else 0.2, 0.0])
+
+
 def test_the_crowds_teacher_stands_are_not_taught():
     from dav.experiments.crowd import teach_in_crowd
     from dav.nav import presets
-
-    class Halting:  # stands every other cycle, else creeps on
-        def __init__(self):
-            self.cycles = 0
-
-        def intervene(self, robot_action, ranges, bearings, max_range, heading, velocity):
-            self.cycles += 1
-            return np.array([0.0 if self.cycles % 2 else 0.2, 0.0])
 
     def taught(**kw):  # the actions of the (unsettled) brain's samples
         brain = teach_in_crowd(presets.new_brain(presets.THRESHOLD), 30, 0, teacher=Halting, **kw)
@@ -229,6 +232,22 @@ def test_experiment_barn_quick(tmp_path):
     # Nearly all the teacher imposed was driving: it holds the robot only where it stands
     # boxed in, and it leaves a place nearer than its margin instead of standing there.
     assert m["held_stands"] < 0.1
+
+
+def test_barn_teaching_counts_the_teachers_stands_held_apart_from_its_lessons(monkeypatch):
+    from dav.experiments import barn
+    from dav.nav import presets
+
+    monkeypatch.setattr(barn, "BARN_TEACHER", Halting())
+    counts = []
+    brain = barn.teach_on_worlds(
+        presets.goal_brain(), [1], passes=1, seed=0, on_visit=lambda r: counts.append(r)
+    )
+    (run,) = counts
+    # what held_stands is made of: every stand held and not taught, every creep taught
+    assert run.held > 0 and abs(run.held - run.imposed) <= 1
+    assert brain.samples == run.imposed
+    assert {tuple(sample[-1]) for sample in brain.early} == {(0.2, 0.0)}
 
 
 def test_a_barn_run_is_scored_by_the_benchmark_s_formula():
