@@ -1,4 +1,4 @@
-"""What makes the attention experiment's tree last: an ablation of the three choices behind it.
+"""What makes the attention experiment's tree last: an ablation of the four choices behind it.
 
 The attentive tree is taught on ``scenarios-16`` as ``dav experiment attention`` teaches it
 (2,000 corrections) and then wanders from 40 random corridor starts in ``tuning-corridors`` (a
@@ -8,20 +8,23 @@ reports) for 3 minutes, once with every choice as the experiment makes it and on
 * the brain's context statistics settle over its first 300 samples and are then held
   (undone: they keep moving with every sample, and every stored prototype keeps the
   normalisation of its moment, as a literal reading of eq. 5.1 with running estimates gives);
-* the teacher keeps 0.5 m from what it sees (undone: the oracle's default 0.2 m);
+* the teacher keeps 0.5 m from what it sees (undone: 0.2 m, the oracle's default);
+* the teacher, boxed in while already turning on the spot, keeps turning that way
+  (``Oracle(keep_turning=True)``; undone: it turns to the more open side afresh each cycle,
+  as it did before stop 39);
 * the velocity part of the context weighs 0.2 (undone: 1, eq. 5.1's equal weights).
 
-Two teachers tried and not kept are taught with too: one that, nearer than its 0.5 m to
-something, may still take an arc that comes no nearer (``Oracle(no_nearer=True)``; the
-experiment's stands there), and that one creeping at 0.2 m through gaps it would not drive
-through. The scripted teachers themselves drive the same starts as a reference. A run
-succeeds as in the experiment: 3 minutes without a collision, at 0.3 m/s on average. This
-bench runs on the tuning split only (teaching seed 1000, the starts of that seed, the tuning
-world), which shares no seed, start or world with the experiment's evaluation (seeds 0, 1,
-... in ``corridor-obstacles``). ``--seed N`` teaches with seed N instead of 1000 (the starts
-and the simulator's seeds stay the tuning seed's). About 9 minutes.
+One teacher tried and not kept is taught with too: one that also, nearer than its 0.5 m to
+something, may take an arc that comes no nearer (``Oracle(no_nearer=True)``; the experiment's
+turns on the spot there). The scripted teachers themselves drive the same starts as a
+reference. A run succeeds as in the experiment: 3 minutes without a collision, at 0.3 m/s on
+average. This bench runs on the tuning split only (teaching seed 1000, the starts of that seed,
+the tuning world), which shares no seed, start or world with the experiment's evaluation (seeds
+0, 1, ... in ``corridor-obstacles``). ``--seed N`` teaches with seed N instead of 1000 (the
+starts and the simulator's seeds stay the tuning seed's); ``--rows a,b`` runs only the rows
+whose names hold one of the words. About 10 minutes.
 
-    python bench/attention_levers.py [--seed 1000]
+    python bench/attention_levers.py [--seed 1000] [--rows a,b]
 """
 
 from __future__ import annotations
@@ -45,7 +48,6 @@ from dav.nav import presets  # noqa: E402
 from dav.nav.context import Context as ContextVector  # noqa: E402
 from dav.nav.drive import drive  # noqa: E402
 from dav.nav.navigator import Brain, navigator_tree  # noqa: E402
-from dav.nav.oracle import Oracle  # noqa: E402
 from dav.world import load_world  # noqa: E402
 from dav.world.sim import Simulator  # noqa: E402
 
@@ -92,35 +94,48 @@ TUNING_WORLD = "tuning-corridors"  # the experiment reports corridor-obstacles
 def main() -> None:
     parser = argparse.ArgumentParser(description="the attention experiment's tuning split")
     parser.add_argument("--seed", type=int, default=TUNING_SEED, help="the teaching seed")
-    seed = parser.parse_args().seed
+    parser.add_argument("--rows", type=lambda s: s.split(","), help="words a row's name holds")
+    args = parser.parse_args()
+    seed = args.seed
+
+    def chosen(name: str) -> bool:
+        return not args.rows or any(word in name for word in args.rows)
+
     world = load_world(TUNING_WORLD)
     starts = at.free_starts(world, 40, Context("starts", False, TUNING_SEED, Path()).rng(7))
     ctx = Context("attention-levers", False, seed, Path("results/bench"))
     teacher = presets.avoidance_teacher()
-    narrow = Oracle(tolerance_v=teacher.tolerance_v, tolerance_omega=teacher.tolerance_omega)
+    narrow = replace(teacher, margin=0.2)
+    afresh = replace(teacher, keep_turning=False)
     leaving = replace(teacher, no_nearer=True)
-    creeping = replace(leaving, creep_margin=0.2)
-    drivers = {"(0.5 m)": teacher, "leaving no nearer": leaving, "also creeping at 0.2 m": creeping}
+    drivers = {
+        "as the experiment's": teacher,
+        "turning afresh": afresh,
+        "also leaving no nearer": leaving,
+    }
     rows = {
         f"scripted teacher {name}": wander(world, starts, brain=None, controller=driver)
         for name, driver in drivers.items()
+        if chosen(f"scripted teacher {name}")
     }
     variants = {
         "as the experiment teaches it": {},
         "statistics never held": {"kind": DriftingBrain},
         "teacher keeps 0.2 m": {"teacher": narrow},
+        "teacher turns to the open side afresh": {"teacher": afresh},
         "velocity weighted 1": {"velocity_weight": 1.0},
-        "teacher leaves no nearer (not kept)": {"teacher": leaving},
-        "teacher leaves no nearer and creeps at 0.2 m (not kept)": {"teacher": creeping},
+        "teacher also leaves no nearer": {"teacher": leaving},
     }
     for name, options in variants.items():
+        if not chosen(name):
+            continue
         rows[name] = wander(world, starts, brain=taught(ctx, **options))
         print(name, rows[name], flush=True)
     report(
         rows,
         f"attention experiment: the attentive tree over 40 starts in {TUNING_WORLD}, taught"
         f" with seed {seed}",
-        ctx.out / f"levers-{seed}.json",
+        ctx.out / (f"levers-{seed}-rows.json" if args.rows else f"levers-{seed}.json"),
     )
 
 

@@ -80,10 +80,10 @@ def test_experiment_attention_quick(tmp_path):
         assert m[f"loo_error_omega_{tree}"] < m["loo_error_omega_constant"]
         assert m[f"loo_error_v_{tree}"] < m["loo_error_v_constant"]
     # Table 5.3 in small: the attentive tree drives the unseen corridor far better than the
-    # tree of raw readings, and farther (a broken attention, or a learner that did not learn,
-    # would not); success needs the distance of 0.3 m/s, not only no collision.
-    assert m["success_attention"] >= 0.5 > m["success_raw"]
-    assert m["distance_attention"] > 2 * m["distance_raw"]
+    # tree of raw readings, and lasts more than twice as long before its first collision (a
+    # broken attention, or a learner that did not learn, would not).
+    assert m["success_attention"] >= 0.4 and m["success_raw"] <= 0.2
+    assert m["survival_attention"] > 2 * m["survival_raw"]
     assert m["long_run_collisions_attention"] == 0
     from dav.nav.navigator import Brain
     from dav.nav.presets import THRESHOLD

@@ -29,6 +29,20 @@ def test_boxed_in_it_turns_towards_the_more_open_side_whatever_the_heading():
         assert action == pytest.approx([0.0, -math.pi / 2])
 
 
+def test_told_to_keep_turning_it_goes_on_with_a_turn_under_way_whichever_side_is_open():
+    # The wall above, the robot already turning left on the spot at 1 rad/s: the plain teacher
+    # reverses the turn towards the more open right; one told to keep turning goes on left
+    # (which the wall allows), and turns right again once the turn has stopped.
+    ranges = np.where(BEARINGS > 0, 0.6, 0.9) / np.maximum(np.cos(BEARINGS), 0.2)
+    ranges = np.minimum(ranges, 3.0)
+    left = (0.0, 1.0)
+    plain = Oracle(turn_to_heading=False).action(ranges, BEARINGS, 30.0, 0.0, left)
+    assert plain == pytest.approx([0.0, -math.pi / 2])
+    keeping = Oracle(turn_to_heading=False, keep_turning=True)
+    assert keeping.action(ranges, BEARINGS, 30.0, 0.0, left) == pytest.approx([0.0, math.pi / 2])
+    assert keeping.action(ranges, BEARINGS, 30.0, 0.0) == pytest.approx([0.0, -math.pi / 2])
+
+
 def test_told_not_to_it_never_turns_by_a_heading():
     # For a brain that does not see the heading: in the open both sides are alike, and it
     # turns left (the open-side rule's tie) whichever side the heading is on.

@@ -10,8 +10,10 @@
 //! slow_clearance, 0.25, 1)) and than a turn towards a heading far off its nose allows (v_max
 //! clip(1 - |heading| / (pi / 2), 0.2, 1)). When none of those will do, it turns on the
 //! spot: towards the heading when only the heading held it back, else (boxed in: not even a
-//! slower arc is safe) towards the more open side of the scan; the other way if that turn
-//! would hit a point within the horizon, not at all if both would.
+//! slower arc is safe) towards the more open side of the scan, or with `keep_turning` the way
+//! it is already turning (a trainer who has begun a turn does not reverse it each time the
+//! view changes); the other way if that turn would hit a point within the horizon, not at
+//! all if both would.
 
 use crate::arcs::ArcCheck;
 use std::f64::consts::{PI, TAU};
@@ -39,7 +41,12 @@ pub struct Teacher {
     pub creep_margin: Option<f64>,
     /// Held back only by the heading, it turns on the spot towards it (else: the open side).
     pub turn_to_heading: bool,
+    /// Boxed in while turning (|omega| >= [`TURNING`]), it keeps turning that way.
+    pub keep_turning: bool,
 }
+
+/// rad/s: a turn at least this fast counts as a turn under way (for `keep_turning`).
+pub const TURNING: f64 = 0.1;
 
 /// What a cycle of the teacher decides.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -155,8 +162,11 @@ impl Teacher {
         heading: f64,
         boxed: bool,
     ) -> f64 {
+        let turning = check.start[1];
         let left = if !boxed && self.turn_to_heading {
             heading > 0.0
+        } else if self.keep_turning && turning.abs() >= TURNING {
+            turning > 0.0
         } else {
             let mean = |side: fn(f64) -> bool| {
                 let (sum, n) = (ranges.iter().zip(bearings))
@@ -218,12 +228,24 @@ mod tests {
             speed_step: 0.25,
             creep_margin: None,
             turn_to_heading: true,
+            keep_turning: false,
         }
     }
 
     /// The choice from rest, keeping 0.2 m, in a scan of 181 beams over the front half of
     /// ranges `r(bearing)`.
     fn choose(r: impl Fn(f64) -> f64, heading: f64, extra: Option<[f64; 2]>) -> Choice {
+        choose_by(&teacher(), r, heading, [0.0, 0.0], extra)
+    }
+
+    /// [`choose`] by `teacher` at `velocity`.
+    fn choose_by(
+        teacher: &Teacher,
+        r: impl Fn(f64) -> f64,
+        heading: f64,
+        velocity: [f64; 2],
+        extra: Option<[f64; 2]>,
+    ) -> Choice {
         let bearings: Vec<f64> = (0..181)
             .map(|k| -PI / 2.0 + PI * k as f64 / 180.0)
             .collect();
@@ -231,7 +253,7 @@ mod tests {
         let points: Vec<[f64; 2]> = (ranges.iter().zip(&bearings))
             .map(|(r, b)| [r * b.cos(), r * b.sin()])
             .collect();
-        teacher().choose(&points, &ranges, &bearings, heading, [0.0, 0.0], 0.2, extra)
+        teacher.choose(&points, &ranges, &bearings, heading, velocity, 0.2, extra)
     }
 
     #[test]
@@ -250,6 +272,31 @@ mod tests {
         let choice = choose(wall, 0.0, Some([0.5, 0.0]));
         assert_eq!(choice.action, [0.0, -PI / 2.0]);
         assert_eq!(choice.extra_safe, Some(false));
+    }
+
+    #[test]
+    fn boxed_in_while_turning_it_keeps_the_turn_only_when_told_to() {
+        // the wall of the test above, the robot already turning left on the spot
+        let wall = |b: f64| (0.6 / b.cos().max(1e-3)).min(if b < 0.0 { 3.0 } else { 1.0 });
+        let left = [0.0, 1.0];
+        let keeping = Teacher {
+            keep_turning: true,
+            ..teacher()
+        };
+        assert_eq!(
+            choose_by(&teacher(), wall, 0.0, left, None).action,
+            [0.0, -PI / 2.0]
+        );
+        assert_eq!(
+            choose_by(&keeping, wall, 0.0, left, None).action,
+            [0.0, PI / 2.0]
+        );
+        // a turn slower than TURNING is no turn under way: the open side again
+        let creeping = [0.0, 0.5 * TURNING];
+        assert_eq!(
+            choose_by(&keeping, wall, 0.0, creeping, None).action,
+            [0.0, -PI / 2.0]
+        );
     }
 
     #[test]

@@ -510,7 +510,7 @@ struct TeacherCore {
 impl TeacherCore {
     /// `fan`: the arcs forward, rows (v, omega); `footprint`: half length and width;
     /// `limits`: (m/s^2, rad/s^2); `speeds`: (v_max, omega_max); `creep_margin`: None for
-    /// the cycle's least clearance at every speed.
+    /// the cycle's least clearance at every speed; `keep_turning`: see `Teacher`.
     #[new]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -524,6 +524,7 @@ impl TeacherCore {
         speed_step: f64,
         creep_margin: Option<f64>,
         turn_to_heading: bool,
+        keep_turning: bool,
     ) -> PyResult<Self> {
         let check = ArcCheck {
             half_length: footprint[0],
@@ -561,6 +562,7 @@ impl TeacherCore {
                 speed_step,
                 creep_margin,
                 turn_to_heading,
+                keep_turning,
             },
         })
     }

@@ -40,6 +40,10 @@ class Oracle:
     # (False: towards the more open side, as when boxed in; for a brain that is not told the
     # heading, to which a turn chosen by the heading would be noise).
     turn_to_heading: bool = True
+    # Boxed in while already turning, it keeps turning that way instead of choosing the more
+    # open side afresh each cycle, as a trainer who has begun a turn goes on with it (a brain
+    # taught by a teacher that reverses turns learns to dither on the spot).
+    keep_turning: bool = False
     # m/s between the speeds it considers: a faster body gets more of them, not coarser ones
     # (with a 2 m/s body in steps of 0.5 m/s, its slowest arc, 1 m in the horizon, rarely fits
     # in clutter, and it waits where 0.25 m/s would creep through).
@@ -79,6 +83,7 @@ class Oracle:
             self.speed_step,
             self.creep_margin,
             self.turn_to_heading,
+            self.keep_turning,
         )
         self.__dict__.update(forward, _core=core)  # derived, not fields: frozen leaves them
 

@@ -63,13 +63,16 @@ def goal_brain(nearness: float = 0.0, widen: int = 0) -> Brain:
 def avoidance_teacher(robot: RobotSpec | None = None) -> Oracle:
     """The teacher of obstacle avoidance: it keeps 0.5 m from what it sees, as the thesis's
     trainers kept objects out of the laser's blind spots (5.6), and leaves a learner room to
-    err; its brains are not told the heading, so it turns on the spot to the open side."""
+    err; its brains are not told the heading, so it turns on the spot to the open side, and
+    goes on with a turn once begun (a teacher that reverses it as the view changes dithers on
+    the spot, and so does the tree it teaches: ``bench/attention_levers.py``)."""
     return Oracle(
         robot or RobotSpec.dav(),
         tolerance_v=0.15,
         tolerance_omega=0.2,
         margin=0.5,
         turn_to_heading=False,
+        keep_turning=True,
     )
 
 
