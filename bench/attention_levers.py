@@ -12,7 +12,8 @@ reports) for 3 minutes, once with every choice as the experiment makes it and on
 * the teacher, boxed in while already turning on the spot, keeps turning that way
   (``Oracle(keep_turning=True)``; undone: it turns to the more open side afresh each cycle,
   as it did before stop 39);
-* the velocity part of the context weighs 0.2 (undone: 1, eq. 5.1's equal weights).
+* the velocity part of the context weighs 0.2 (undone: 1, eq. 5.1's equal weights; and 0.1
+  or 0.4).
 
 One teacher tried and not kept is taught with too: one that also, nearer than its 0.5 m to
 something, may take an arc that comes no nearer (``Oracle(no_nearer=True)``; the experiment's
@@ -22,7 +23,7 @@ average. This bench runs on the tuning split only (teaching seed 1000, the start
 the tuning world), which shares no seed, start or world with the experiment's evaluation (seeds
 0, 1, ... in ``corridor-obstacles``). ``--seed N`` teaches with seed N instead of 1000 (the
 starts and the simulator's seeds stay the tuning seed's); ``--rows a,b`` runs only the rows
-whose names hold one of the words. About 10 minutes.
+whose names hold one of the words. About 12 minutes.
 
     python bench/attention_levers.py [--seed 1000] [--rows a,b]
 """
@@ -124,6 +125,8 @@ def main() -> None:
         "teacher keeps 0.2 m": {"teacher": narrow},
         "teacher turns to the open side afresh": {"teacher": afresh},
         "velocity weighted 1": {"velocity_weight": 1.0},
+        "velocity weighted 0.1": {"velocity_weight": 0.1},
+        "velocity weighted 0.4": {"velocity_weight": 0.4},
         "teacher also leaves no nearer": {"teacher": leaving},
     }
     for name, options in variants.items():
