@@ -41,7 +41,8 @@ pub struct Teacher {
     pub creep_margin: Option<f64>,
     /// Held back only by the heading, it turns on the spot towards it (else: the open side).
     pub turn_to_heading: bool,
-    /// Boxed in while turning (|omega| >= [`TURNING`]), it keeps turning that way.
+    /// A turn on the spot that would go to the open side (boxed in, or any without
+    /// `turn_to_heading`) goes the way it is already turning, if it is (|omega| >= [`TURNING`]).
     pub keep_turning: bool,
 }
 

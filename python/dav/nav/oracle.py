@@ -40,9 +40,10 @@ class Oracle:
     # (False: towards the more open side, as when boxed in; for a brain that is not told the
     # heading, to which a turn chosen by the heading would be noise).
     turn_to_heading: bool = True
-    # Boxed in while already turning, it keeps turning that way instead of choosing the more
-    # open side afresh each cycle, as a trainer who has begun a turn goes on with it (a brain
-    # taught by a teacher that reverses turns learns to dither on the spot).
+    # Already turning, a turn on the spot it would make to the more open side (boxed in, or
+    # any without ``turn_to_heading``) goes on the way it turns instead, as a trainer who has
+    # begun a turn goes on with it (a brain taught by a teacher that reverses turns learns to
+    # dither on the spot).
     keep_turning: bool = False
     # m/s between the speeds it considers: a faster body gets more of them, not coarser ones
     # (with a 2 m/s body in steps of 0.5 m/s, its slowest arc, 1 m in the horizon, rarely fits
