@@ -9,7 +9,7 @@ reports) for 3 minutes, once with every choice as the experiment makes it and on
   (undone: they keep moving with every sample, and every stored prototype keeps the
   normalisation of its moment, as a literal reading of eq. 5.1 with running estimates gives);
 * the teacher keeps 0.5 m from what it sees (undone: 0.2 m, the oracle's default);
-* the teacher, boxed in while already turning on the spot, keeps turning that way
+* the teacher, turning on the spot while already turning, keeps turning that way
   (``Oracle(keep_turning=True)``; undone: it turns to the more open side afresh each cycle,
   as it did before stop 39);
 * the velocity part of the context weighs 0.2 (undone: 1, eq. 5.1's equal weights; and 0.1
