@@ -15,15 +15,16 @@ reports) for 3 minutes, once with every choice as the experiment makes it and on
 * the velocity part of the context weighs 0.2 (undone: 1, eq. 5.1's equal weights; and 0.1
   or 0.4).
 
-One teacher tried and not kept is taught with too: one that also, nearer than its 0.5 m to
+Teachers tried and not kept are taught with too: one that also, nearer than its 0.5 m to
 something, may take an arc that comes no nearer (``Oracle(no_nearer=True)``; the experiment's
-turns on the spot there). The scripted teachers themselves drive the same starts as a
+turns on the spot there), and ones that slow down where the side clearance is under 0.5 m or
+1.2 m (the experiment's, the oracle's default, 0.8 m). The scripted teachers themselves drive the same starts as a
 reference. A run succeeds as in the experiment: 3 minutes without a collision, at 0.3 m/s on
 average. This bench runs on the tuning split only (teaching seed 1000, the starts of that seed,
 the tuning world), which shares no seed, start or world with the experiment's evaluation (seeds
 0, 1, ... in ``corridor-obstacles``). ``--seed N`` teaches with seed N instead of 1000 (the
 starts and the simulator's seeds stay the tuning seed's); ``--rows a,b`` runs only the rows
-whose names hold one of the words. About 12 minutes.
+whose names hold one of the words. About 14 minutes.
 
     python bench/attention_levers.py [--seed 1000] [--rows a,b]
 """
@@ -128,6 +129,8 @@ def main() -> None:
         "velocity weighted 0.1": {"velocity_weight": 0.1},
         "velocity weighted 0.4": {"velocity_weight": 0.4},
         "teacher also leaves no nearer": {"teacher": leaving},
+        "teacher slows within 0.5 m": {"teacher": replace(teacher, slow_clearance=0.5)},
+        "teacher slows within 1.2 m": {"teacher": replace(teacher, slow_clearance=1.2)},
     }
     for name, options in variants.items():
         if not chosen(name):
