@@ -18,13 +18,13 @@ reports) for 3 minutes, once with every choice as the experiment makes it and on
 Teachers tried and not kept are taught with too: one that also, nearer than its 0.5 m to
 something, may take an arc that comes no nearer (``Oracle(no_nearer=True)``; the experiment's
 turns on the spot there), and ones that slow down where the side clearance is under 0.5 m or
-1.2 m (the experiment's, the oracle's default, 0.8 m). The scripted teachers themselves drive the same starts as a
-reference. A run succeeds as in the experiment: 3 minutes without a collision, at 0.3 m/s on
-average. This bench runs on the tuning split only (teaching seed 1000, the starts of that seed,
-the tuning world), which shares no seed, start or world with the experiment's evaluation (seeds
-0, 1, ... in ``corridor-obstacles``). ``--seed N`` teaches with seed N instead of 1000 (the
-starts and the simulator's seeds stay the tuning seed's); ``--rows a,b`` runs only the rows
-whose names hold one of the words. About 14 minutes.
+1.2 m (the experiment's, the oracle's default, 0.8 m). The scripted teachers themselves drive
+the same starts as a reference. A run succeeds as in the experiment: 3 minutes without a
+collision, at 0.3 m/s on average. This bench runs on the tuning split only (teaching seed 1000,
+the starts of that seed, the tuning world), which shares no seed, start or world with the
+experiment's evaluation (seeds 0, 1, ... in ``corridor-obstacles``). ``--seed N`` teaches with
+seed N instead of 1000 (the starts and the simulator's seeds stay the tuning seed's); ``--rows
+a,b`` runs only the rows whose names hold one of the words. About 14 minutes.
 
     python bench/attention_levers.py [--seed 1000] [--rows a,b]
 """
