@@ -84,6 +84,9 @@ def test_experiment_attention_quick(tmp_path):
     # broken attention, or a learner that did not learn, would not).
     assert m["success_attention"] >= 0.4 and m["success_raw"] <= 0.2
     assert m["survival_attention"] > 2 * m["survival_raw"]
+    # The teacher itself, from the same starts, never collides and keeps moving (one that
+    # reverses its turns on the spot as the view changes dithers: 1 success in these 10).
+    assert m["lasted_teacher"] == 1.0 and m["success_teacher"] >= 0.9
     assert m["long_run_collisions_attention"] == 0
     from dav.nav.navigator import Brain
     from dav.nav.presets import THRESHOLD

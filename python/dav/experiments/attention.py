@@ -11,7 +11,8 @@ Then: a 10-bin leave-one-out error of each tree's outputs (Table 5.2), and runs 
 corridors with any heading, and from starts near the centreline facing along it; a run
 succeeds when it lasts 3 minutes without a collision and covers at least 0.3 m/s on average
 (the thesis's robot "runs continually": one that stops or spins does not succeed) (Table
-5.3), with a 10-minute run plotted for each tree (Fig. 5.9). The brains are saved in the
+5.3), the teacher itself driving the same starts for reference, with a 10-minute run plotted
+for each tree (Fig. 5.9). The brains are saved in the
 output folder.
 
 The settings were chosen on the tuning split (``bench/attention_levers.py``: teaching seed
@@ -30,7 +31,7 @@ from dav.experiments.runner import Context, Report
 from dav.geometry import wrap
 from dav.nav.drive import drive
 from dav.nav.navigator import Brain
-from dav.nav.presets import THRESHOLD, new_brain
+from dav.nav.presets import THRESHOLD, avoidance_teacher, new_brain
 from dav.plotting import figure, save
 from dav.world import load_world
 from dav.world.draw import draw_trajectory, draw_world
@@ -94,11 +95,15 @@ def free_starts(
 
 
 def one_run(args) -> tuple[bool, bool, float, float]:
-    """(success, no collision, survival time, distance) of a run from ``pose``."""
+    """(success, no collision, survival time, distance) of a run from ``pose``, driven by the
+    brain saved at ``path``, or with None by the teacher that taught it."""
     path, pose, seed, seconds = args
-    brain = Brain.load(path)
+    if path is None:
+        driver = {"brain": None, "controller": avoidance_teacher()}
+    else:
+        driver = {"brain": Brain.load(path)}
     sim = Simulator(load_world("corridor-obstacles"), seed=seed, start=pose)
-    r = drive(sim, brain, seconds=seconds)
+    r = drive(sim, seconds=seconds, **driver)
     moving = r.path_length >= MIN_SPEED * seconds
     return bool(r.success and moving), r.success, r.time, r.path_length
 
@@ -153,13 +158,12 @@ def run(ctx: Context) -> Report:
             v_err, omega_err = leave_one_out(log, brain.attention, brain.reach)
             metrics[f"loo_error_omega_{name}"], metrics[f"loo_error_v_{name}"] = omega_err, v_err
             bar.advance(task)
+        drivers = paths | {"teacher": None}  # the teacher drives the same starts, for reference
         for prefix, starts in start_sets.items():
-            for name in brains:
+            for name, path in drivers.items():
                 label = f"{runs} runs of {seconds:.0f} s, {name}, {prefix or 'free '}starts"
                 task = bar.add_task(label, total=runs)
-                jobs = [
-                    (paths[name], s, ctx.seed * 1000 + i, seconds) for i, s in enumerate(starts)
-                ]
+                jobs = [(path, s, ctx.seed * 1000 + i, seconds) for i, s in enumerate(starts)]
                 outcomes = []
                 for outcome in map_runs(one_run, jobs, workers=ctx.workers, ray_address=ctx.ray):
                     outcomes.append(outcome)
@@ -194,5 +198,6 @@ def run(ctx: Context) -> Report:
         "lasted_attention": "3 min without a collision, moving or not (the old criterion)",
         "survival_attention": "mean seconds to the first collision (the run's length if none)",
         "distance_attention": "mean metres driven in a run",
+        "success_teacher": "the scripted teacher itself, from the same starts",
     }
     return Report(metrics=metrics, thesis=thesis, notes=notes, plots=plots)
