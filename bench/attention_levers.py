@@ -17,14 +17,15 @@ reports) for 3 minutes, once with every choice as the experiment makes it and on
 
 Teachers tried and not kept are taught with too: one that also, nearer than its 0.5 m to
 something, may take an arc that comes no nearer (``Oracle(no_nearer=True)``; the experiment's
-turns on the spot there), and ones that slow down where the side clearance is under 0.5 m or
-1.2 m (the experiment's, the oracle's default, 0.8 m). The scripted teachers themselves drive
-the same starts as a reference. A run succeeds as in the experiment: 3 minutes without a
-collision, at 0.3 m/s on average. This bench runs on the tuning split only (teaching seed 1000,
-the starts of that seed, the tuning world), which shares no seed, start or world with the
-experiment's evaluation (seeds 0, 1, ... in ``corridor-obstacles``). ``--seed N`` teaches with
-seed N instead of 1000 (the starts and the simulator's seeds stay the tuning seed's); ``--rows
-a,b`` runs only the rows whose names hold one of the words. About 14 minutes.
+turns on the spot there), ones that slow down where the side clearance is under 0.5 m or 1.2 m
+(the experiment's, the oracle's default, 0.8 m), and one that lets through less of the tree's
+own action (within 0.1 m/s and 0.1 rad/s of its own, against 0.15 and 0.2). The scripted
+teachers themselves drive the same starts as a reference. A run succeeds as in the experiment:
+3 minutes without a collision, at 0.3 m/s on average. This bench runs on the tuning split only
+(teaching seed 1000, the starts of that seed, the tuning world), which shares no seed, start or
+world with the experiment's evaluation (seeds 0, 1, ... in ``corridor-obstacles``). ``--seed
+N`` teaches with seed N instead of 1000 (the starts and the simulator's seeds stay the tuning
+seed's); ``--rows a,b`` runs only the rows whose names hold one of the words. About 15 minutes.
 
     python bench/attention_levers.py [--seed 1000] [--rows a,b]
 """
@@ -131,6 +132,9 @@ def main() -> None:
         "teacher also leaves no nearer": {"teacher": leaving},
         "teacher slows within 0.5 m": {"teacher": replace(teacher, slow_clearance=0.5)},
         "teacher slows within 1.2 m": {"teacher": replace(teacher, slow_clearance=1.2)},
+        "teacher lets through less": {
+            "teacher": replace(teacher, tolerance_v=0.1, tolerance_omega=0.1)
+        },
     }
     for name, options in variants.items():
         if not chosen(name):
