@@ -80,9 +80,12 @@ def test_experiment_attention_quick(tmp_path):
         assert m[f"loo_error_omega_{tree}"] < m["loo_error_omega_constant"]
         assert m[f"loo_error_v_{tree}"] < m["loo_error_v_constant"]
     # Table 5.3 in small: the attentive tree drives the unseen corridor far better than the
-    # tree of raw readings, and lasts more than twice as long before its first collision (a
-    # broken attention, or a learner that did not learn, would not).
-    assert m["success_attention"] >= 0.4 and m["success_raw"] <= 0.2
+    # tree of raw readings, farther, and more than twice as long before its first collision (a
+    # broken attention, or a learner that did not learn, would not); success needs the
+    # distance of 0.3 m/s, not only no collision. (Taught by a teacher that keeps its turn,
+    # the raw tree drives on until it collides: no longer half the attentive tree's distance.)
+    assert m["success_attention"] >= 0.5 > m["success_raw"]
+    assert m["distance_attention"] > m["distance_raw"]
     assert m["survival_attention"] > 2 * m["survival_raw"]
     # The teacher itself, from the same starts, never collides and keeps moving (one that
     # reverses its turns on the spot as the view changes dithers: 1 success in these 10).

@@ -163,11 +163,11 @@ impl Teacher {
         heading: f64,
         boxed: bool,
     ) -> f64 {
-        let turning = check.start[1];
+        let omega_now = check.start[1];
         let left = if !boxed && self.turn_to_heading {
             heading > 0.0
-        } else if self.keep_turning && turning.abs() >= TURNING {
-            turning > 0.0
+        } else if self.keep_turning && omega_now.abs() >= TURNING {
+            omega_now > 0.0
         } else {
             let mean = |side: fn(f64) -> bool| {
                 let (sum, n) = (ranges.iter().zip(bearings))
