@@ -19,7 +19,9 @@ Teachers tried and not kept are taught with too: one that also, nearer than its 
 something, may take an arc that comes no nearer (``Oracle(no_nearer=True)``; the experiment's
 turns on the spot there), ones that slow down where the side clearance is under 0.5 m or 1.2 m
 (the experiment's, the oracle's default, 0.8 m), and one that lets through less of the tree's
-own action (within 0.1 m/s and 0.1 rad/s of its own, against 0.15 and 0.2). The scripted
+own action (within 0.1 m/s and 0.1 rad/s of its own, against 0.15 and 0.2). A tree is also
+taught twice as long, until 4,000 corrections, the experiment's amount being the thesis's
+2,000 (not kept either). The scripted
 teachers themselves drive the same starts as a reference. A run succeeds as in the experiment:
 3 minutes without a collision, at 0.3 m/s on average. This bench runs on the tuning split only
 (teaching seed 1000, the starts of that seed, the tuning world), which shares no seed, start or
@@ -80,13 +82,15 @@ def wander(world, starts, **episode) -> str:
     return f"success {success:.2f}, lasted {lasted:.2f}, {survival:.0f} s, {distance:.0f} m"
 
 
-def taught(ctx, kind=Brain, velocity_weight=presets.VELOCITY_WEIGHT, teacher=None) -> Brain:
+def taught(
+    ctx, kind=Brain, velocity_weight=presets.VELOCITY_WEIGHT, teacher=None, samples=2000
+) -> Brain:
     brain = kind(
         tree=navigator_tree(n_f=32, leaf_model="nn"),
         attention=presets.THRESHOLD,
         context=ContextVector(weights={"v": velocity_weight}),
     )
-    teach([brain], ctx, 2000, teacher=teacher)
+    teach([brain], ctx, samples, teacher=teacher)
     return brain
 
 
@@ -132,6 +136,7 @@ def main() -> None:
         "teacher also leaves no nearer": {"teacher": leaving},
         "teacher slows within 0.5 m": {"teacher": replace(teacher, slow_clearance=0.5)},
         "teacher slows within 1.2 m": {"teacher": replace(teacher, slow_clearance=1.2)},
+        "taught 4,000 corrections": {"samples": 4000},
         "teacher lets through less": {
             "teacher": replace(teacher, tolerance_v=0.1, tolerance_omega=0.1)
         },
