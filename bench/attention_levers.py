@@ -21,8 +21,10 @@ turns on the spot there), ones that slow down where the side clearance is under 
 (the experiment's, the oracle's default, 0.8 m), and one that lets through less of the tree's
 own action (within 0.1 m/s and 0.1 rad/s of its own, against 0.15 and 0.2). A tree is also
 taught twice as long, until 4,000 corrections, the experiment's amount being the thesis's
-2,000 (not kept either). The scripted
-teachers themselves drive the same starts as a reference. A run succeeds as in the experiment:
+2,000; by a teacher that keeps 0.35 m; by one that, boxed in and not already turning, turns
+left rather than to the more open side (``Oracle(turn_left_first=True)``, a trainer whose
+turns the tree never sees split both ways); and by that teacher twice as long (none kept).
+The scripted teachers themselves drive the same starts as a reference. A run succeeds as in the experiment:
 3 minutes without a collision, at 0.3 m/s on average. This bench runs on the tuning split only
 (teaching seed 1000, the starts of that seed, the tuning world), which shares no seed, start or
 world with the experiment's evaluation (seeds 0, 1, ... in ``corridor-obstacles``). ``--seed
@@ -115,10 +117,13 @@ def main() -> None:
     narrow = replace(teacher, margin=0.2)
     afresh = replace(teacher, keep_turning=False)
     leaving = replace(teacher, no_nearer=True)
+    left_first = replace(teacher, turn_left_first=True)
     drivers = {
         "as the experiment's": teacher,
         "turning afresh": afresh,
         "also leaving no nearer": leaving,
+        "turning left first": left_first,
+        "keeping 0.35 m": replace(teacher, margin=0.35),
     }
     rows = {
         f"scripted teacher {name}": wander(world, starts, brain=None, controller=driver)
@@ -129,6 +134,7 @@ def main() -> None:
         "as the experiment teaches it": {},
         "statistics never held": {"kind": DriftingBrain},
         "teacher keeps 0.2 m": {"teacher": narrow},
+        "teacher keeps 0.35 m": {"teacher": replace(teacher, margin=0.35)},
         "teacher turns to the open side afresh": {"teacher": afresh},
         "velocity weighted 1": {"velocity_weight": 1.0},
         "velocity weighted 0.1": {"velocity_weight": 0.1},
@@ -137,6 +143,11 @@ def main() -> None:
         "teacher slows within 0.5 m": {"teacher": replace(teacher, slow_clearance=0.5)},
         "teacher slows within 1.2 m": {"teacher": replace(teacher, slow_clearance=1.2)},
         "taught 4,000 corrections": {"samples": 4000},
+        "teacher turns left first": {"teacher": left_first},
+        "teacher turns left first and teaches twice as long": {
+            "teacher": left_first,
+            "samples": 4000,
+        },
         "teacher lets through less": {
             "teacher": replace(teacher, tolerance_v=0.1, tolerance_omega=0.1)
         },

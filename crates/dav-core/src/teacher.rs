@@ -12,8 +12,9 @@
 //! spot: towards the heading when only the heading held it back, else (boxed in: not even a
 //! slower arc is safe) towards the more open side of the scan, or with `keep_turning` the way
 //! it is already turning (a trainer who has begun a turn does not reverse it each time the
-//! view changes); the other way if that turn would hit a point within the horizon, not at
-//! all if both would.
+//! view changes), or with `turn_left_first` to the left whatever the scan (a trainer who
+//! always turns the same way); the other way if that turn would hit a point within the
+//! horizon, not at all if both would.
 
 use crate::arcs::ArcCheck;
 use std::f64::consts::{PI, TAU};
@@ -44,6 +45,8 @@ pub struct Teacher {
     /// A turn on the spot that would go to the open side (boxed in, or any without
     /// `turn_to_heading`) goes the way it is already turning, if it is (|omega| >= [`TURNING`]).
     pub keep_turning: bool,
+    /// A turn on the spot that would go to the open side and is not kept goes left instead.
+    pub turn_left_first: bool,
 }
 
 /// rad/s: a turn at least this fast counts as a turn under way (for `keep_turning`).
@@ -168,6 +171,8 @@ impl Teacher {
             heading > 0.0
         } else if self.keep_turning && omega_now.abs() >= TURNING {
             omega_now > 0.0
+        } else if self.turn_left_first {
+            true
         } else {
             let mean = |side: fn(f64) -> bool| {
                 let (sum, n) = (ranges.iter().zip(bearings))
@@ -230,6 +235,7 @@ mod tests {
             creep_margin: None,
             turn_to_heading: true,
             keep_turning: false,
+            turn_left_first: false,
         }
     }
 
@@ -296,6 +302,26 @@ mod tests {
         let creeping = [0.0, 0.5 * TURNING];
         assert_eq!(
             choose_by(&keeping, wall, 0.0, creeping, None).action,
+            [0.0, -PI / 2.0]
+        );
+    }
+
+    #[test]
+    fn boxed_in_a_left_first_teacher_turns_left_unless_it_keeps_a_right_turn() {
+        // the wall of the tests above: more open on the right
+        let wall = |b: f64| (0.6 / b.cos().max(1e-3)).min(if b < 0.0 { 3.0 } else { 1.0 });
+        let left_first = Teacher {
+            keep_turning: true,
+            turn_left_first: true,
+            ..teacher()
+        };
+        let still = [0.0, 0.0];
+        assert_eq!(
+            choose_by(&left_first, wall, 0.0, still, None).action,
+            [0.0, PI / 2.0]
+        );
+        assert_eq!(
+            choose_by(&left_first, wall, 0.0, [0.0, -1.0], None).action,
             [0.0, -PI / 2.0]
         );
     }

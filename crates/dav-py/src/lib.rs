@@ -510,7 +510,8 @@ struct TeacherCore {
 impl TeacherCore {
     /// `fan`: the arcs forward, rows (v, omega); `footprint`: half length and width;
     /// `limits`: (m/s^2, rad/s^2); `speeds`: (v_max, omega_max); `creep_margin`: None for
-    /// the cycle's least clearance at every speed; `keep_turning`: see `Teacher`.
+    /// the cycle's least clearance at every speed; `keep_turning`, `turn_left_first`: see
+    /// `Teacher`.
     #[new]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -525,6 +526,7 @@ impl TeacherCore {
         creep_margin: Option<f64>,
         turn_to_heading: bool,
         keep_turning: bool,
+        turn_left_first: bool,
     ) -> PyResult<Self> {
         let check = ArcCheck {
             half_length: footprint[0],
@@ -563,6 +565,7 @@ impl TeacherCore {
                 creep_margin,
                 turn_to_heading,
                 keep_turning,
+                turn_left_first,
             },
         })
     }

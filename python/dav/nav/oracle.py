@@ -45,6 +45,9 @@ class Oracle:
     # begun a turn goes on with it (a brain taught by a teacher that reverses turns learns to
     # dither on the spot).
     keep_turning: bool = False
+    # A turn on the spot it would make to the more open side, and does not keep, goes left
+    # instead (the right only where the left touches), as a trainer who always turns one way.
+    turn_left_first: bool = False
     # m/s between the speeds it considers: a faster body gets more of them, not coarser ones
     # (with a 2 m/s body in steps of 0.5 m/s, its slowest arc, 1 m in the horizon, rarely fits
     # in clutter, and it waits where 0.25 m/s would creep through).
@@ -85,6 +88,7 @@ class Oracle:
             self.creep_margin,
             self.turn_to_heading,
             self.keep_turning,
+            self.turn_left_first,
         )
         self.__dict__.update(forward, _core=core)  # derived, not fields: frozen leaves them
 
