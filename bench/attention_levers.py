@@ -24,12 +24,13 @@ taught twice as long, until 4,000 corrections, the experiment's amount being the
 2,000; by a teacher that keeps 0.35 m; by one that, boxed in and not already turning, turns
 left rather than to the more open side (``Oracle(turn_left_first=True)``, a trainer whose
 turns the tree never sees split both ways); and by that teacher twice as long (none kept).
-The scripted teachers themselves drive the same starts as a reference. A run succeeds as in the experiment:
-3 minutes without a collision, at 0.3 m/s on average. This bench runs on the tuning split only
-(teaching seed 1000, the starts of that seed, the tuning world), which shares no seed, start or
-world with the experiment's evaluation (seeds 0, 1, ... in ``corridor-obstacles``). ``--seed
-N`` teaches with seed N instead of 1000 (the starts and the simulator's seeds stay the tuning
-seed's); ``--rows a,b`` runs only the rows whose names hold one of the words. About 15 minutes.
+The scripted teachers themselves drive the same starts as a reference. A run succeeds as in
+the experiment: 3 minutes without a collision, at 0.3 m/s on average. This bench runs on the
+tuning split only (teaching seed 1000, the starts of that seed, the tuning world), which shares
+no seed, start or world with the experiment's evaluation (seeds 0, 1, ... in
+``corridor-obstacles``). ``--seed N`` teaches with seed N instead of 1000 (the starts and the
+simulator's seeds stay the tuning seed's); ``--rows a,b`` runs only the rows whose names hold
+one of the words. About 20 minutes.
 
     python bench/attention_levers.py [--seed 1000] [--rows a,b]
 """
