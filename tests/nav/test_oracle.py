@@ -43,6 +43,20 @@ def test_told_to_keep_turning_it_goes_on_with_a_turn_under_way_whichever_side_is
     assert keeping.action(ranges, BEARINGS, 30.0, 0.0) == pytest.approx([0.0, -math.pi / 2])
 
 
+def test_told_to_turn_left_first_it_turns_left_unless_it_keeps_a_right_turn():
+    # The wall above, more open on the right: at rest the plain teacher turns right, one told
+    # to turn left first turns left (which the wall allows); with keep_turning as well, a right
+    # turn under way goes on right.
+    ranges = np.where(BEARINGS > 0, 0.6, 0.9) / np.maximum(np.cos(BEARINGS), 0.2)
+    ranges = np.minimum(ranges, 3.0)
+    left_first = Oracle(turn_to_heading=False, turn_left_first=True)
+    assert left_first.action(ranges, BEARINGS, 30.0, 0.0) == pytest.approx([0.0, math.pi / 2])
+    both = Oracle(turn_to_heading=False, turn_left_first=True, keep_turning=True)
+    right = (0.0, -1.0)
+    assert both.action(ranges, BEARINGS, 30.0, 0.0, right) == pytest.approx([0.0, -math.pi / 2])
+    assert both.action(ranges, BEARINGS, 30.0, 0.0) == pytest.approx([0.0, math.pi / 2])
+
+
 def test_told_not_to_it_never_turns_by_a_heading():
     # For a brain that does not see the heading: in the open both sides are alike, and it
     # turns left (the open-side rule's tie) whichever side the heading is on.
