@@ -86,12 +86,13 @@ def wander(world, starts, **episode) -> str:
 
 
 def taught(
-    ctx, kind=Brain, velocity_weight=presets.VELOCITY_WEIGHT, teacher=None, samples=2000
+    ctx, kind=Brain, velocity_weight=presets.VELOCITY_WEIGHT, teacher=None, samples=2000, widen=0
 ) -> Brain:
     brain = kind(
         tree=navigator_tree(n_f=32, leaf_model="nn"),
         attention=presets.THRESHOLD,
         context=ContextVector(weights={"v": velocity_weight}),
+        widen=widen,
     )
     teach([brain], ctx, samples, teacher=teacher)
     return brain
@@ -149,6 +150,8 @@ def main() -> None:
             "teacher": left_first,
             "samples": 4000,
         },
+        "scan widened over 25 beams": {"widen": 25},
+        "scan widened over 50 beams": {"widen": 50},
         "teacher lets through less": {
             "teacher": replace(teacher, tolerance_v=0.1, tolerance_omega=0.1)
         },
