@@ -1,4 +1,4 @@
-"""What makes the attention experiment's tree last: an ablation of the four choices behind it.
+"""What makes the attention experiment's tree last: an ablation of the five choices behind it.
 
 The attentive tree is taught on ``scenarios-16`` as ``dav experiment attention`` teaches it
 (2,000 corrections) and then wanders from 40 random corridor starts in ``tuning-corridors`` (a
@@ -13,7 +13,10 @@ reports) for 3 minutes, once with every choice as the experiment makes it and on
   (``Oracle(keep_turning=True)``; undone: it turns to the more open side afresh each cycle,
   as it did before stop 39);
 * the velocity part of the context weighs 0.2 (undone: 1, eq. 5.1's equal weights; and 0.1
-  or 0.4).
+  or 0.4);
+* each reading the brain senses is the nearest of the 101 beams around it
+  (``attention.WIDEN``, since stop 40; undone: the scan as measured; and 25 beams
+  either side).
 
 Teachers tried and not kept are taught with too: one that also, nearer than its 0.5 m to
 something, may take an arc that comes no nearer (``Oracle(no_nearer=True)``; the experiment's
@@ -86,7 +89,12 @@ def wander(world, starts, **episode) -> str:
 
 
 def taught(
-    ctx, kind=Brain, velocity_weight=presets.VELOCITY_WEIGHT, teacher=None, samples=2000, widen=0
+    ctx,
+    kind=Brain,
+    velocity_weight=presets.VELOCITY_WEIGHT,
+    teacher=None,
+    samples=2000,
+    widen=at.WIDEN,
 ) -> Brain:
     brain = kind(
         tree=navigator_tree(n_f=32, leaf_model="nn"),
@@ -150,8 +158,8 @@ def main() -> None:
             "teacher": left_first,
             "samples": 4000,
         },
+        "scan as measured": {"widen": 0},
         "scan widened over 25 beams": {"widen": 25},
-        "scan widened over 50 beams": {"widen": 50},
         "teacher lets through less": {
             "teacher": replace(teacher, tolerance_v=0.1, tolerance_omega=0.1)
         },

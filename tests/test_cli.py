@@ -79,18 +79,20 @@ def test_experiment_attention_quick(tmp_path):
     for tree in ("attention", "clipped", "raw"):
         assert m[f"loo_error_omega_{tree}"] < m["loo_error_omega_constant"]
         assert m[f"loo_error_v_{tree}"] < m["loo_error_v_constant"]
-    # Table 5.3 in small: the attentive tree drives the unseen corridor far better than the
-    # tree of raw readings, farther, and more than twice as long before its first collision (a
-    # broken attention, or a learner that did not learn, would not); success needs the
-    # distance of 0.3 m/s, not only no collision. (Taught by a teacher that keeps its turn,
-    # the raw tree drives on until it collides: no longer half the attentive tree's distance.)
-    assert m["success_attention"] >= 0.5 > m["success_raw"]
-    assert m["distance_attention"] > m["distance_raw"]
-    assert m["survival_attention"] > 2 * m["survival_raw"]
+    # Table 5.3 in small: in the unseen corridor the attentive tree lasts every run, the tree of
+    # raw readings collides in some (a broken attention is the raw tree; a learner that did not
+    # learn stands still, and success needs the distance of 0.3 m/s, not only no collision).
+    # With the scan widened the raw tree drives nearly as far as the attentive one (the full
+    # run's success 0.74 against 0.64: docs/experiments/attention.md), so 10 runs of a tree
+    # taught 600 corrections do not tell them apart by success.
+    assert m["lasted_attention"] == 1.0 > m["lasted_raw"]
+    assert m["survival_attention"] > m["survival_raw"]
+    assert m["success_attention"] > 0.2 and m["distance_attention"] > 10.0
     # The teacher itself, from the same starts, never collides and keeps moving (one that
     # reverses its turns on the spot as the view changes dithers: 1 success in these 10).
     assert m["lasted_teacher"] == 1.0 and m["success_teacher"] >= 0.9
     assert m["long_run_collisions_attention"] == 0
+    from dav.experiments.attention import WIDEN
     from dav.nav.navigator import Brain
     from dav.nav.presets import THRESHOLD
 
@@ -99,6 +101,7 @@ def test_experiment_attention_quick(tmp_path):
     assert brains["attention"].attention == THRESHOLD and brains["attention"].reach is None
     assert brains["clipped"].attention is None and brains["clipped"].reach == THRESHOLD
     assert brains["raw"].attention is None and brains["raw"].reach is None
+    assert all(b.widen == WIDEN for b in brains.values())
 
 
 def test_experiment_navigate_quick(tmp_path):

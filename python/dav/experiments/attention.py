@@ -1,19 +1,18 @@
 """Experiment ``attention``: attention makes the learned navigator generalise (thesis 5.5.1).
 
 Three IHDR trees learn at once from the same teacher on the 16 scenes of ``scenarios-16``: one
-sees the post-attentional scan (eqs. 5.3-5.5), one the scan clipped at the attention threshold
-T (every reading beyond T reads T: what attention does to far readings, without its
-near-reading emphasis), one the raw scan. The attentive tree drives from each scene's start
-towards its goal and the teacher, steering along the planner's heading, imposes an action
-whenever the tree's is wrong: each sample is an imposed, labelled action, as in the thesis.
-Then: a 10-bin leave-one-out error of each tree's outputs (Table 5.2), and runs in
-``corridor-obstacles`` (a world never seen in training) from random starts anywhere in its
-corridors with any heading, and from starts near the centreline facing along it; a run
-succeeds when it lasts 3 minutes without a collision and covers at least 0.3 m/s on average
-(the thesis's robot "runs continually": one that stops or spins does not succeed) (Table
-5.3), the teacher itself driving the same starts for reference, with a 10-minute run plotted
-for each tree (Fig. 5.9). The brains are saved in the
-output folder.
+sees the post-attentional scan (eqs. 5.3-5.5), one the scan clipped at the attention threshold T
+(every reading beyond T reads T: what attention does to far readings, without its near-reading
+emphasis), one the raw scan, all three the scan widened (``WIDEN``). The attentive tree drives
+from each scene's start towards its goal and the teacher, steering along the planner's heading,
+imposes an action whenever the tree's is wrong: each sample is an imposed, labelled action, as
+in the thesis. Then: a 10-bin leave-one-out error of each tree's outputs (Table 5.2), and runs
+in ``corridor-obstacles`` (a world never seen in training) from random starts anywhere in its
+corridors with any heading, and from starts near the centreline facing along it; a run succeeds
+when it lasts 3 minutes without a collision and covers at least 0.3 m/s on average (the thesis's
+robot "runs continually": one that stops or spins does not succeed) (Table 5.3), the teacher
+itself driving the same starts for reference, with a 10-minute run plotted for each tree (Fig.
+5.9). The brains are saved in the output folder.
 
 The settings were chosen on the tuning split (``bench/attention_levers.py``: teaching seed
 1000 and its own starts); the experiment reports seeds 0, 1, ... that no choice has seen.
@@ -51,7 +50,7 @@ def leave_one_out(
         return log["scan"][i], log["velocity"][i], log["heading"][i]
 
     for held in folds:
-        brain = new_brain(attention, reach=reach)
+        brain = new_brain(attention, reach=reach, widen=WIDEN)
         train = np.setdiff1d(np.arange(n), held)
         for i in train:
             brain.learn_one(*sample(i), log["action"][i])
@@ -109,6 +108,12 @@ def one_run(args) -> tuple[bool, bool, float, float]:
 
 
 TREES = {"attention": (THRESHOLD, None), "clipped": (None, THRESHOLD), "raw": (None, None)}
+# Each reading the three trees sense is the nearest of the 2 WIDEN + 1 beams around it (Brain's
+# widen, 25 degrees either side), so the trees differ by their attention only: a gap the body
+# cannot pass reads closed (bench/attention_levers.py; 25 beams did worse than none). It is
+# this experiment's choice, not dav train's: widened, a brain taught in a 3 m ring collides
+# there on its own (tests/nav/test_navigator.py's ring; docs/experiments/attention.md).
+WIDEN = 50
 
 
 def long_runs(paths: dict, start, seed: int, seconds: float, out) -> tuple:
@@ -138,7 +143,7 @@ def run(ctx: Context) -> Report:
     samples = 600 if ctx.quick else 2000
     runs = 10 if ctx.quick else 100
     seconds = 60.0 if ctx.quick else 180.0
-    brains = {name: new_brain(a, reach=r) for name, (a, r) in TREES.items()}
+    brains = {name: new_brain(a, reach=r, widen=WIDEN) for name, (a, r) in TREES.items()}
     metrics: dict[str, float] = {}
     world = load_world("corridor-obstacles")
     start_sets = {
