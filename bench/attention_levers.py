@@ -33,9 +33,11 @@ tuning split only (teaching seed 1000, the starts of that seed, the tuning world
 no seed, start or world with the experiment's evaluation (seeds 0, 1, ... in
 ``corridor-obstacles``). ``--seed N`` teaches with seed N instead of 1000 (the starts and the
 simulator's seeds stay the tuning seed's); ``--rows a,b`` runs only the rows whose names hold
-one of the words. About 20 minutes.
+one of the words. About 20 minutes. ``--ring`` instead teaches ``dav train``'s avoidance brain,
+its scan as measured and widened, in the built-in ``ring`` and drives it there alone (about a
+minute): why the widening is the experiment's and not ``dav train``'s.
 
-    python bench/attention_levers.py [--seed 1000] [--rows a,b]
+    python bench/attention_levers.py [--seed 1000] [--rows a,b | --ring]
 """
 
 from __future__ import annotations
@@ -106,6 +108,23 @@ def taught(
     return brain
 
 
+def ring_rows() -> dict:
+    """dav train's avoidance brain, its scan as measured or widened as the experiment's, taught
+    in the built-in ``ring`` by the avoidance teacher (as tests/nav/test_navigator.py teaches
+    it) and driven there alone for 90 s at simulator seeds 1-5: where the widening is not kept."""
+    world, rows = load_world("ring"), {}
+    for seconds in (150.0, 300.0):
+        for widen in (0, at.WIDEN):
+            brain = presets.new_brain(presets.THRESHOLD, widen=widen)
+            teacher = presets.avoidance_teacher()
+            drive(Simulator(world, seed=0), brain, seconds=seconds, teacher=teacher)
+            runs = [drive(Simulator(world, seed=s), brain, seconds=90.0) for s in range(1, 6)]
+            rows[f"taught {seconds:.0f} s, widened over {widen} beams: collisions (m driven)"] = (
+                ", ".join(f"{r.collisions} ({r.path_length:.0f} m)" for r in runs)
+            )
+    return rows
+
+
 TUNING_SEED = 1000  # the experiment reports seeds 0, 1, ...: no choice sees those
 TUNING_WORLD = "tuning-corridors"  # the experiment reports corridor-obstacles
 
@@ -114,8 +133,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description="the attention experiment's tuning split")
     parser.add_argument("--seed", type=int, default=TUNING_SEED, help="the teaching seed")
     parser.add_argument("--rows", type=lambda s: s.split(","), help="words a row's name holds")
+    parser.add_argument("--ring", action="store_true", help="only the widening in the ring")
     args = parser.parse_args()
     seed = args.seed
+    if args.ring:
+        title = "dav train's avoidance brain in the ring, alone for 90 s at seeds 1-5"
+        report(ring_rows(), title, Path("results/bench/levers-ring.json"))
+        return
 
     def chosen(name: str) -> bool:
         return not args.rows or any(word in name for word in args.rows)

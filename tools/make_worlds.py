@@ -143,6 +143,25 @@ def tuning_floor() -> None:
     )
 
 
+def ring() -> None:
+    # A 16 m x 12 m ring of 3 m corridors round a 10 m x 6 m block, four right-angle corners
+    # and nothing else: the navigator tests' world, and where bench/attention_levers.py --ring
+    # drives a widened brain outside the attention experiment's corridors.
+    write(
+        "ring",
+        {
+            "size": [16.0, 12.0],
+            "walls": [
+                [[0, 0], [16, 0], [16, 12], [0, 12], [0, 0]],
+                [[3, 3], [13, 3], [13, 9], [3, 9], [3, 3]],
+            ],
+            "start": [5.0, 1.5, 0.0],
+            "goals": {"far": [11.0, 10.5]},
+            "meta": {"notes": "A small ring of 3 m corridors; no figure of the thesis."},
+        },
+    )
+
+
 def scenarios_16() -> None:
     # 16 scenes on a 4 x 4 grid of 12 m cells (Fig. 5.8): each a short corridor situation with a
     # start (meta.scenarios) and a goal G1..G16.
@@ -565,6 +584,7 @@ if __name__ == "__main__":
         msu_floor2,
         msu_floor3,
         tuning_floor,
+        ring,
         scenarios_16,
         corridor_obstacles,
         tuning_corridors,

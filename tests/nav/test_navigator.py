@@ -14,16 +14,11 @@ from dav.nav.navigator import Brain, navigator_tree
 from dav.persist import BrainFileError
 from dav.world import parse_world
 from dav.world.laser import Laser
+from dav.world.load import DATA_DIR
 from dav.world.robot import RobotSpec
 from dav.world.sim import Simulator
 
-RING = """\
-name: ring
-size: [16.0, 12.0]
-walls: [[[0, 0], [16, 0], [16, 12], [0, 12], [0, 0]], [[3, 3], [13, 3], [13, 9], [3, 9], [3, 3]]]
-start: [5.0, 1.5, 0.0]
-goals: {far: [11.0, 10.5]}
-"""
+RING = (DATA_DIR / "ring.yaml").read_text()  # the built-in ring, as a world file's text
 TEACHER = presets.goal_teacher()
 
 

@@ -66,6 +66,7 @@ def test_every_builtin_world_loads_and_its_start_is_free():
         "unknown-obstacles",
         "tuning-obstacles",
         "tuning-floor",
+        "ring",
         "planner-30x25",
         "corner-37x24",
         "crowd",

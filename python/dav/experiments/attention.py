@@ -111,8 +111,8 @@ TREES = {"attention": (THRESHOLD, None), "clipped": (None, THRESHOLD), "raw": (N
 # Each reading the three trees sense is the nearest of the 2 WIDEN + 1 beams around it (Brain's
 # widen, 25 degrees either side), so the trees differ by their attention only: a gap the body
 # cannot pass reads closed (bench/attention_levers.py; 25 beams did worse than none). It is
-# this experiment's choice, not dav train's: widened, a brain taught in a 3 m ring collides
-# there on its own (tests/nav/test_navigator.py's ring; docs/experiments/attention.md).
+# this experiment's choice, not dav train's: widened, a brain taught in the built-in ring
+# collides there on its own (bench/attention_levers.py --ring).
 WIDEN = 50
 
 
