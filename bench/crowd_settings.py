@@ -13,6 +13,8 @@ the 30 m ``crowd`` corridor, which no choice has seen. Each row undoes one choic
 * an arc that brings the teacher no nearer to anything is safe inside its margin (undone: the
   plain oracle, which neither tracks nor has that rule);
 * the brain senses its scan as ranges (instead: as nearness 1/r, as BARN's brain does);
+* it senses each reading as measured (instead: widened, the nearest of the 101 beams around
+  it, as BARN's and the attention experiment's brains do);
 * it is taught 9,310 corrections, twice the thesis's count (instead: the thesis's 4,655, or
   three or four times it);
 * the teacher's stands are held, not learned (undone: learned as its other actions).
@@ -89,6 +91,7 @@ class Row(NamedTuple):
     teacher: Callable[[], Oracle] = chosen
     give_heading: bool = True  # the brain is told the corridor's heading
     nearness: float = 0.0  # the brain senses its scan as r^-p (0: the ranges)
+    widen: int = 0  # each reading the nearest of the 2 widen + 1 beams around it
     samples: int = SAMPLES  # corrections it is taught
     learns_stands: bool = LEARNS_STANDS  # the teacher's stands are learned too
     gated: bool = False  # also driven behind the veto and cautious
@@ -101,6 +104,7 @@ VARIANTS = {
     "teacher yields to tracked walkers (1 s)": Row(tracking),
     "plain oracle teaches": Row(plain),
     "brain senses nearness 1/r": Row(nearness=1.0),
+    "scan widened over 50 beams": Row(widen=50, gated=True),
     "taught the thesis's 4,655 corrections": Row(samples=THESIS_SAMPLES),
     "taught three times the thesis's corrections": Row(samples=3 * THESIS_SAMPLES, gated=True),
     "taught four times the thesis's corrections": Row(samples=4 * THESIS_SAMPLES),
@@ -146,9 +150,9 @@ def tuning_drive(
 
 def job(args) -> dict:
     name, seed, minutes = args
-    teacher, give_heading, nearness, samples, learns_stands, gated = VARIANTS[name]
+    teacher, give_heading, nearness, widen, samples, learns_stands, gated = VARIANTS[name]
     brain = teach_in_crowd(
-        presets.new_brain(presets.THRESHOLD, nearness=nearness),
+        presets.new_brain(presets.THRESHOLD, nearness=nearness, widen=widen),
         samples,
         seed,
         teacher=teacher,
