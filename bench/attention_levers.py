@@ -31,13 +31,15 @@ The scripted teachers themselves drive the same starts as a reference. A run suc
 the experiment: 3 minutes without a collision, at 0.3 m/s on average. This bench runs on the
 tuning split only (teaching seed 1000, the starts of that seed, the tuning world), which shares
 no seed, start or world with the experiment's evaluation (seeds 0, 1, ... in
-``corridor-obstacles``). ``--seed N`` teaches with seed N instead of 1000 (the starts and the
-simulator's seeds stay the tuning seed's); ``--rows a,b`` runs only the rows whose names hold
-one of the words. About 20 minutes. ``--ring`` instead teaches ``dav train``'s avoidance brain,
-its scan as measured and widened, in the built-in ``ring`` and drives it there alone (about a
-minute): why the widening is the experiment's and not ``dav train``'s.
+``corridor-obstacles``); ``--world tuning-narrows`` drives in the second tuning world, whose
+obstacles stand mid-corridor as four of ``corridor-obstacles``' do. ``--seed N`` teaches with
+seed N instead of 1000 (the starts and the simulator's seeds stay the tuning seed's);
+``--rows a,b`` runs only the rows whose names hold one of the words. About 20 minutes.
+``--ring`` instead teaches ``dav train``'s avoidance brain, its scan as measured and widened,
+in the built-in ``ring`` and drives it there alone (about a minute): why the
+widening is the experiment's and not ``dav train``'s.
 
-    python bench/attention_levers.py [--seed 1000] [--rows a,b | --ring]
+    python bench/attention_levers.py [--seed 1000] [--world W] [--rows a,b | --ring]
 """
 
 from __future__ import annotations
@@ -126,13 +128,16 @@ def ring_rows() -> dict:
 
 
 TUNING_SEED = 1000  # the experiment reports seeds 0, 1, ...: no choice sees those
-TUNING_WORLD = "tuning-corridors"  # the experiment reports corridor-obstacles
+# The experiment reports corridor-obstacles. tuning-narrows (since stop 41) stands obstacles
+# mid-corridor as four of corridor-obstacles' stand; tuning-corridors' stand against the walls.
+TUNING_WORLDS = ("tuning-corridors", "tuning-narrows")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description="the attention experiment's tuning split")
     parser.add_argument("--seed", type=int, default=TUNING_SEED, help="the teaching seed")
     parser.add_argument("--rows", type=lambda s: s.split(","), help="words a row's name holds")
+    parser.add_argument("--world", choices=TUNING_WORLDS, default=TUNING_WORLDS[0])
     parser.add_argument("--ring", action="store_true", help="only the widening in the ring")
     args = parser.parse_args()
     seed = args.seed
@@ -144,7 +149,7 @@ def main() -> None:
     def chosen(name: str) -> bool:
         return not args.rows or any(word in name for word in args.rows)
 
-    world = load_world(TUNING_WORLD)
+    world = load_world(args.world)
     starts = at.free_starts(world, 40, Context("starts", False, TUNING_SEED, Path()).rng(7))
     ctx = Context("attention-levers", False, seed, Path("results/bench"))
     teacher = presets.avoidance_teacher()
@@ -193,11 +198,12 @@ def main() -> None:
             continue
         rows[name] = wander(world, starts, brain=taught(ctx, **options))
         print(name, rows[name], flush=True)
+    name = f"levers-{seed}" + ("" if args.world == TUNING_WORLDS[0] else f"-{args.world}")
     report(
         rows,
-        f"attention experiment: the attentive tree over 40 starts in {TUNING_WORLD}, taught"
+        f"attention experiment: the attentive tree over 40 starts in {args.world}, taught"
         f" with seed {seed}",
-        ctx.out / (f"levers-{seed}-rows.json" if args.rows else f"levers-{seed}.json"),
+        ctx.out / (name + ("-rows" if args.rows else "") + ".json"),
     )
 
 

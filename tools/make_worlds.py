@@ -360,6 +360,37 @@ def tuning_corridors() -> None:
     )
 
 
+def tuning_narrows() -> None:
+    # The attention experiment's second tuning world (stop 41): tuning-corridors' obstacles
+    # stand against the walls, leaving at least 1.3 m beside all but one, where four of
+    # corridor-obstacles' ten stand mid-corridor with 1.1-1.2 m beside them (0.2 m a side of
+    # Dav's 0.7 m). Here five of eleven stand mid-corridor with 1.1-1.3 m beside them, the
+    # rest against the walls, in a loop of a third size, none of them the others'.
+    shapes = [
+        [(8.0, 2.3), (9.1, 2.5), (8.9, 3.3), (8.1, 3.2)],
+        [(14.0, 3.6), (15.1, 3.5), (15.0, 4.4), (14.2, 4.4)],
+        [(21.0, 2.4), (22.2, 2.6), (21.9, 3.4), (21.1, 3.3)],
+        [(27.0, 1.7), (28.0, 1.9), (27.6, 2.7)],
+        [(32.1, 7.0), (33.2, 7.2), (33.0, 8.1), (32.3, 8.0)],
+        [(33.6, 12.0), (34.4, 12.2), (34.3, 13.0), (33.7, 12.9)],
+        [(26.0, 18.4), (27.2, 18.3), (27.1, 19.4), (26.2, 19.2)],
+        [(19.0, 19.7), (20.1, 19.6), (19.9, 20.4), (19.1, 20.4)],
+        [(11.0, 17.6), (12.0, 17.7), (11.6, 18.6)],
+        [(2.3, 13.0), (3.4, 13.2), (3.2, 14.1), (2.5, 14.0)],
+        [(3.6, 8.0), (4.4, 8.1), (4.3, 9.0), (3.7, 8.9)],
+    ]
+    obstacle_loop(
+        "tuning-narrows",
+        [36.0, 22.0],
+        [(3, 3), (33, 3), (33, 19), (3, 19), (3, 3)],
+        shapes,
+        start=[5.0, 3.0, 0.0],
+        goal=[33.0, 19.0],
+        notes="The attention experiment's second tuning world (issue 13): a 36 x 22 m loop of "
+        "3 m corridors, five of its obstacles mid-corridor as four of corridor-obstacles' are.",
+    )
+
+
 def obstacle_room(name: str, shapes, *, start, goals, notes: str) -> None:
     """A 43 m x 30 m room of obstacles all unknown in advance (the navigate experiment's)."""
     write(
@@ -588,6 +619,7 @@ if __name__ == "__main__":
         scenarios_16,
         corridor_obstacles,
         tuning_corridors,
+        tuning_narrows,
         unknown_obstacles,
         tuning_obstacles,
         planner_30x25,

@@ -65,6 +65,8 @@ def test_every_builtin_world_loads_and_its_start_is_free():
         "corridor-obstacles",
         "unknown-obstacles",
         "tuning-obstacles",
+        "tuning-corridors",
+        "tuning-narrows",
         "tuning-floor",
         "ring",
         "planner-30x25",
@@ -98,8 +100,26 @@ def polygons(world) -> set:
     return {tuple(map(tuple, ob.polygon)) for ob in world.obstacles}
 
 
-def test_the_attention_tuning_world_is_a_corridor_loop_of_other_obstacles():
-    tuning, reported = load_world("tuning-corridors"), load_world("corridor-obstacles")
+def widest_lanes(world) -> list[float]:
+    """The widest free lane across the corridor beside each obstacle (m), the corridor being
+    the loop's side the obstacle stands on, 3 m wide."""
+    loop = np.asarray(world.meta["loop"], dtype=float)
+    (x0, y0), (x1, y1) = loop.min(axis=0), loop.max(axis=0)
+    lanes = []
+    for ob in world.obstacles:
+        p = np.asarray(ob.polygon)
+        cx, cy = p.mean(axis=0)
+        if abs(cy - y0) <= 1.5 or abs(cy - y1) <= 1.5:
+            low, (a, b) = (y0 if abs(cy - y0) <= 1.5 else y1) - 1.5, (p[:, 1].min(), p[:, 1].max())
+        else:
+            low, (a, b) = (x0 if abs(cx - x0) <= 1.5 else x1) - 1.5, (p[:, 0].min(), p[:, 0].max())
+        lanes.append(max(a - low, low + 3.0 - b))
+    return lanes
+
+
+@pytest.mark.parametrize("name", ["tuning-corridors", "tuning-narrows"])
+def test_the_attention_tuning_worlds_are_corridor_loops_of_other_obstacles(name):
+    tuning, reported = load_world(name), load_world("corridor-obstacles")
     assert tuning.size != reported.size and tuning.meta["loop"] != reported.meta["loop"]
     assert not polygons(tuning) & polygons(reported)
     # its obstacles stand in the corridors (within the loop's outer wall, 1.5 m beyond its
@@ -114,6 +134,18 @@ def test_the_attention_tuning_world_is_a_corridor_loop_of_other_obstacles():
         for t in np.linspace(0.0, 1.0, 200):
             across = [a + (b - a) * t + s * np.array([-u[1], u[0]]) for s in np.linspace(-1, 1, 21)]
             assert max(sim.index.clearance(x, y, 1.0) for x, y in across) >= 0.5, (a, b, t)
+
+
+def test_the_second_attention_tuning_world_narrows_its_corridors_as_the_reported_one_does():
+    # corridor-obstacles stands four of its ten obstacles mid-corridor, 1.1-1.2 m free beside
+    # them; tuning-corridors stands all but one against a wall, 1.3 m or more beside them
+    narrow = lambda name: sum(w < 1.25 for w in widest_lanes(load_world(name)))  # noqa: E731
+    assert narrow("corridor-obstacles") == 4
+    assert narrow("tuning-corridors") == 0
+    assert narrow("tuning-narrows") == 4
+    assert sorted(widest_lanes(load_world("corridor-obstacles")))[:4] == pytest.approx(
+        [1.1, 1.1, 1.2, 1.2]
+    )
 
 
 def test_the_crowd_is_taught_among_other_walkers_than_it_is_tested_among():
