@@ -32,7 +32,8 @@ the experiment: 3 minutes without a collision, at 0.3 m/s on average. This bench
 tuning split only (teaching seed 1000, the starts of that seed, the tuning world), which shares
 no seed, start or world with the experiment's evaluation (seeds 0, 1, ... in
 ``corridor-obstacles``); ``--world tuning-narrows`` drives in the second tuning world, whose
-obstacles stand mid-corridor as four of ``corridor-obstacles``' do. ``--seed N`` teaches with
+obstacles stand mid-corridor as four of ``corridor-obstacles``' do, ``--world tuning-shuttles``
+in the third, cut by narrows into stretches as ``corridor-obstacles`` is. ``--seed N`` teaches with
 seed N instead of 1000 (the starts and the simulator's seeds stay the tuning seed's);
 ``--rows a,b`` runs only the rows whose names hold one of the words. About 20 minutes.
 ``--ring`` instead teaches ``dav train``'s avoidance brain, its scan as measured and widened,
@@ -129,8 +130,9 @@ def ring_rows() -> dict:
 
 TUNING_SEED = 1000  # the experiment reports seeds 0, 1, ...: no choice sees those
 # The experiment reports corridor-obstacles. tuning-narrows (since stop 41) stands obstacles
-# mid-corridor as four of corridor-obstacles' stand; tuning-corridors' stand against the walls.
-TUNING_WORLDS = ("tuning-corridors", "tuning-narrows")
+# mid-corridor as four of corridor-obstacles' stand; tuning-corridors' stand against the walls;
+# tuning-shuttles (stop 41) is cut into short stretches by narrows as corridor-obstacles is.
+TUNING_WORLDS = ("tuning-corridors", "tuning-narrows", "tuning-shuttles")
 
 
 def main() -> None:

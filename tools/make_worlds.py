@@ -391,6 +391,36 @@ def tuning_narrows() -> None:
     )
 
 
+def tuning_shuttles() -> None:
+    # The attention experiment's third tuning world (stop 41). Seven of corridor-obstacles'
+    # obstacles leave under 1.7 m beside them, which a teacher keeping 0.5 m a side of the
+    # 0.7 m body does not pass, and they cut its loop into stretches of 5, 11, 12, 16, 16, 17
+    # and 19 m (read from its map), along which a robot shuttles. Here six of ten leave 1.1-1.6 m
+    # and cut a loop of a fourth size into stretches of 5, 11, 12, 16, 20 and 24 m.
+    shapes = [
+        [(11.5, 2.2), (12.6, 2.4), (12.4, 3.3), (11.6, 3.2)],  # 1.2 m beside it
+        [(16.5, 3.0), (17.6, 3.1), (17.4, 4.4), (16.6, 4.3)],  # 1.5 m
+        [(27.5, 1.6), (28.6, 1.8), (28.2, 2.6)],  # 1.9 m
+        [(34.2, 8.5), (35.4, 8.7), (35.2, 9.6), (34.4, 9.5)],  # 1.1 m
+        [(35.5, 12.4), (36.4, 12.6), (36.2, 13.4), (35.6, 13.3)],  # 2.0 m
+        [(29.5, 13.6), (30.4, 13.7), (30.2, 15.1), (29.4, 14.9)],  # 1.4 m
+        [(18.5, 14.2), (19.6, 14.4), (19.4, 15.3), (18.6, 15.2)],  # 1.2 m
+        [(8.5, 15.9), (9.6, 16.0), (9.1, 16.4)],  # 2.4 m
+        [(1.6, 9.6), (2.9, 9.8), (2.8, 10.6), (1.7, 10.5)],  # 1.6 m
+        [(3.3, 5.6), (4.4, 5.8), (4.3, 6.6), (3.4, 6.5)],  # 1.8 m
+    ]
+    obstacle_loop(
+        "tuning-shuttles",
+        [38.0, 18.0],
+        [(3, 3), (35, 3), (35, 15), (3, 15), (3, 3)],
+        shapes,
+        start=[5.0, 3.0, 0.0],
+        goal=[35.0, 15.0],
+        notes="The attention experiment's third tuning world (issue 13): a 38 x 18 m loop of "
+        "3 m corridors, cut by six narrows into stretches as corridor-obstacles' is.",
+    )
+
+
 def obstacle_room(name: str, shapes, *, start, goals, notes: str) -> None:
     """A 43 m x 30 m room of obstacles all unknown in advance (the navigate experiment's)."""
     write(
@@ -620,6 +650,7 @@ if __name__ == "__main__":
         corridor_obstacles,
         tuning_corridors,
         tuning_narrows,
+        tuning_shuttles,
         unknown_obstacles,
         tuning_obstacles,
         planner_30x25,

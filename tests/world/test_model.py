@@ -67,6 +67,7 @@ def test_every_builtin_world_loads_and_its_start_is_free():
         "tuning-obstacles",
         "tuning-corridors",
         "tuning-narrows",
+        "tuning-shuttles",
         "tuning-floor",
         "ring",
         "planner-30x25",
@@ -117,7 +118,7 @@ def widest_lanes(world) -> list[float]:
     return lanes
 
 
-@pytest.mark.parametrize("name", ["tuning-corridors", "tuning-narrows"])
+@pytest.mark.parametrize("name", ["tuning-corridors", "tuning-narrows", "tuning-shuttles"])
 def test_the_attention_tuning_worlds_are_corridor_loops_of_other_obstacles(name):
     tuning, reported = load_world(name), load_world("corridor-obstacles")
     assert tuning.size != reported.size and tuning.meta["loop"] != reported.meta["loop"]
@@ -146,6 +147,15 @@ def test_the_second_attention_tuning_world_narrows_its_corridors_as_the_reported
     assert sorted(widest_lanes(load_world("corridor-obstacles")))[:4] == pytest.approx(
         [1.1, 1.1, 1.2, 1.2]
     )
+
+
+def test_the_third_attention_tuning_world_cuts_its_loop_as_the_reported_one_does():
+    # a teacher keeping 0.5 m a side of the 0.7 m body passes no lane under 1.7 m: seven of
+    # corridor-obstacles' obstacles, six of tuning-shuttles', two of tuning-corridors'
+    blocks = lambda name: sum(w < 1.65 for w in widest_lanes(load_world(name)))  # noqa: E731
+    assert blocks("corridor-obstacles") == 7
+    assert blocks("tuning-shuttles") == 6
+    assert blocks("tuning-corridors") == 2
 
 
 def test_the_crowd_is_taught_among_other_walkers_than_it_is_tested_among():
