@@ -8,7 +8,8 @@ reports) for 3 minutes, once with every choice as the experiment makes it and on
 * the brain's context statistics settle over its first 300 samples and are then held
   (undone: they keep moving with every sample, and every stored prototype keeps the
   normalisation of its moment, as a literal reading of eq. 5.1 with running estimates gives);
-* the teacher keeps 0.5 m from what it sees (undone: 0.2 m, the oracle's default);
+* the teacher keeps 0.35 m from what it sees (``attention.BERTH``, since stop 41; undone: 0.5 m,
+  the avoidance teacher's and the experiment's before, and 0.2 m, the oracle's default);
 * the teacher, turning on the spot while already turning, keeps turning that way
   (``Oracle(keep_turning=True)``; undone: it turns to the more open side afresh each cycle,
   as it did before stop 39);
@@ -18,15 +19,15 @@ reports) for 3 minutes, once with every choice as the experiment makes it and on
   (``attention.WIDEN``, since stop 40; undone: the scan as measured; and 25 beams
   either side).
 
-Teachers tried and not kept are taught with too: one that also, nearer than its 0.5 m to
+Teachers tried and not kept are taught with too: one that also, nearer than its berth to
 something, may take an arc that comes no nearer (``Oracle(no_nearer=True)``; the experiment's
 turns on the spot there), ones that slow down where the side clearance is under 0.5 m or 1.2 m
 (the experiment's, the oracle's default, 0.8 m), and one that lets through less of the tree's
 own action (within 0.1 m/s and 0.1 rad/s of its own, against 0.15 and 0.2). A tree is also
 taught twice as long, until 4,000 corrections, the experiment's amount being the thesis's
-2,000; by a teacher that keeps 0.35 m; by one that, boxed in and not already turning, turns
-left rather than to the more open side (``Oracle(turn_left_first=True)``, a trainer whose
-turns the tree never sees split both ways); and by that teacher twice as long (none kept).
+2,000; by one that, boxed in and not already turning, turns left rather than to the more open
+side (``Oracle(turn_left_first=True)``, a trainer whose turns the tree never sees split both
+ways); and by that teacher twice as long (none kept).
 The scripted teachers themselves drive the same starts as a reference. A run succeeds as in
 the experiment: 3 minutes without a collision, at 0.3 m/s on average. This bench runs on the
 tuning split only (teaching seed 1000, the starts of that seed, the tuning world), which shares
@@ -107,7 +108,7 @@ def taught(
         context=ContextVector(weights={"v": velocity_weight}),
         widen=widen,
     )
-    teach([brain], ctx, samples, teacher=teacher)
+    teach([brain], ctx, samples, teacher=teacher or at.attention_teacher())
     return brain
 
 
@@ -154,7 +155,7 @@ def main() -> None:
     world = load_world(args.world)
     starts = at.free_starts(world, 40, Context("starts", False, TUNING_SEED, Path()).rng(7))
     ctx = Context("attention-levers", False, seed, Path("results/bench"))
-    teacher = presets.avoidance_teacher()
+    teacher = at.attention_teacher()
     narrow = replace(teacher, margin=0.2)
     afresh = replace(teacher, keep_turning=False)
     leaving = replace(teacher, no_nearer=True)
@@ -164,7 +165,7 @@ def main() -> None:
         "turning afresh": afresh,
         "also leaving no nearer": leaving,
         "turning left first": left_first,
-        "keeping 0.35 m": replace(teacher, margin=0.35),
+        "keeping 0.5 m": replace(teacher, margin=0.5),
     }
     rows = {
         f"scripted teacher {name}": wander(world, starts, brain=None, controller=driver)
@@ -175,7 +176,7 @@ def main() -> None:
         "as the experiment teaches it": {},
         "statistics never held": {"kind": DriftingBrain},
         "teacher keeps 0.2 m": {"teacher": narrow},
-        "teacher keeps 0.35 m": {"teacher": replace(teacher, margin=0.35)},
+        "teacher keeps 0.5 m": {"teacher": replace(teacher, margin=0.5)},
         "teacher turns to the open side afresh": {"teacher": afresh},
         "velocity weighted 1": {"velocity_weight": 1.0},
         "velocity weighted 0.1": {"velocity_weight": 0.1},

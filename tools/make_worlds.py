@@ -393,10 +393,11 @@ def tuning_narrows() -> None:
 
 def tuning_shuttles() -> None:
     # The attention experiment's third tuning world (stop 41). Seven of corridor-obstacles'
-    # obstacles leave under 1.7 m beside them, which a teacher keeping 0.5 m a side of the
-    # 0.7 m body does not pass, and they cut its loop into stretches of 5, 11, 12, 16, 16, 17
-    # and 19 m (read from its map), along which a robot shuttles. Here six of ten leave 1.1-1.6 m
-    # and cut a loop of a fourth size into stretches of 5, 11, 12, 16, 20 and 24 m.
+    # obstacles leave under 1.65 m beside them, which the avoidance teacher (0.5 m a side of
+    # the 0.7 m body) does not drive past, and they cut its loop into stretches of 5, 11, 12,
+    # 16, 16, 17 and 19 m (read from its map), along which a robot shuttles. Here six of ten
+    # leave 1.1-1.6 m and cut a loop of a fourth size into stretches of 5, 11, 11, 16, 21 and
+    # 24 m.
     shapes = [
         [(11.5, 2.2), (12.6, 2.4), (12.4, 3.3), (11.6, 3.2)],  # 1.2 m beside it
         [(16.5, 3.0), (17.6, 3.1), (17.4, 4.4), (16.6, 4.3)],  # 1.5 m

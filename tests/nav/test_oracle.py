@@ -218,3 +218,29 @@ def test_a_setting_changed_later_cannot_leave_its_choice_behind():
         oracle.action(ranges, BEARINGS, 30.0, 0.0)[0]
         < shorter.action(ranges, BEARINGS, 30.0, 0.0)[0]
     )
+
+
+def test_a_teacher_keeping_a_smaller_berth_drives_through_a_lane_a_wider_one_turns_back_from():
+    # A 16 m x 3 m corridor, a block leaving a lane of 1.6 m beside it, the 0.7 m robot on its
+    # way there: keeping 0.35 m it drives through to the far end; keeping 0.5 m it turns back
+    # (it passes such a block only with 1.85 m beside it). The attention experiment's choice.
+    from dataclasses import replace
+
+    from dav.nav.drive import drive
+    from dav.nav.presets import avoidance_teacher
+    from dav.world import parse_world
+    from dav.world.sim import Simulator
+
+    lane = parse_world(
+        "name: lane\nsize: [16.0, 3.0]\nwalls:\n  - [[0, 0], [16, 0], [16, 3], [0, 3], [0, 0]]\n"
+        "obstacles:\n  - {polygon: [[7, 0], [8, 0], [8, 1.4], [7, 1.4]]}\n"
+        "start: [1.5, 2.2, 0.0]\n",
+        "lane.yaml",
+    )
+    farthest = {}
+    for berth in (0.35, 0.5):
+        teacher = replace(avoidance_teacher(), margin=berth)
+        r = drive(Simulator(lane, seed=0), None, controller=teacher, seconds=40.0)
+        assert r.collisions == 0
+        farthest[berth] = r.trajectory[:, 0].max()
+    assert farthest[0.35] > 14.0 and farthest[0.5] < 7.0

@@ -150,8 +150,9 @@ def test_the_second_attention_tuning_world_narrows_its_corridors_as_the_reported
 
 
 def test_the_third_attention_tuning_world_cuts_its_loop_as_the_reported_one_does():
-    # a teacher keeping 0.5 m a side of the 0.7 m body passes no lane under 1.7 m: seven of
-    # corridor-obstacles' obstacles, six of tuning-shuttles', two of tuning-corridors'
+    # obstacles with under 1.65 m beside them, which the avoidance teacher (0.5 m a side of the
+    # 0.7 m body) does not drive past: seven of corridor-obstacles', six of tuning-shuttles',
+    # two of tuning-corridors'
     blocks = lambda name: sum(w < 1.65 for w in widest_lanes(load_world(name)))  # noqa: E731
     assert blocks("corridor-obstacles") == 7
     assert blocks("tuning-shuttles") == 6

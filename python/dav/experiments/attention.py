@@ -21,6 +21,7 @@ The settings were chosen on the tuning split (``bench/attention_levers.py``: tea
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -30,6 +31,7 @@ from dav.experiments.runner import Context, Report
 from dav.geometry import wrap
 from dav.nav.drive import drive
 from dav.nav.navigator import Brain
+from dav.nav.oracle import Oracle
 from dav.nav.presets import THRESHOLD, avoidance_teacher, new_brain
 from dav.plotting import figure, save
 from dav.world import load_world
@@ -98,7 +100,7 @@ def one_run(args) -> tuple[bool, bool, float, float]:
     brain saved at ``path``, or with None by the teacher that taught it."""
     path, pose, seed, seconds = args
     if path is None:
-        driver = {"brain": None, "controller": avoidance_teacher()}
+        driver = {"brain": None, "controller": attention_teacher()}
     else:
         driver = {"brain": Brain.load(path)}
     sim = Simulator(load_world("corridor-obstacles"), seed=seed, start=pose)
@@ -108,12 +110,22 @@ def one_run(args) -> tuple[bool, bool, float, float]:
 
 
 TREES = {"attention": (THRESHOLD, None), "clipped": (None, THRESHOLD), "raw": (None, None)}
+# The teacher keeps 0.35 m from what it sees, not the avoidance teacher's 0.5 m: it then drives
+# through a lane of 1.6 m beside an obstacle that 0.5 m turns it back from (tests/nav/
+# test_oracle.py), and the tree it teaches shuttles less between the narrows that cut a loop
+# into stretches (chosen on the tuning split, bench/attention_levers.py --world tuning-shuttles).
+BERTH = 0.35
 # Each reading the three trees sense is the nearest of the 2 WIDEN + 1 beams around it (Brain's
 # widen, 25 degrees either side), so the trees differ by their attention only: a gap the body
 # cannot pass reads closed (bench/attention_levers.py; 25 beams did worse than none). It is
 # this experiment's choice, not dav train's: widened, a brain taught in the built-in ring
 # collides there on its own (bench/attention_levers.py --ring).
 WIDEN = 50
+
+
+def attention_teacher() -> Oracle:
+    """The experiment's teacher: the avoidance teacher, keeping ``BERTH``."""
+    return replace(avoidance_teacher(), margin=BERTH)
 
 
 def long_runs(paths: dict, start, seed: int, seconds: float, out) -> tuple:
@@ -152,7 +164,7 @@ def run(ctx: Context) -> Report:
     }
     with ctx.progress() as bar:
         task = bar.add_task("teaching the three trees on scenarios-16", total=1)
-        log = teach(list(brains.values()), ctx, samples)
+        log = teach(list(brains.values()), ctx, samples, teacher=attention_teacher())
         bar.advance(task)
         paths = {}
         for name, brain in brains.items():
