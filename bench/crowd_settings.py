@@ -7,7 +7,7 @@ walkers in the two lanes; simulator seeds 200-202), from its start, as the exper
 the 30 m ``crowd`` corridor, which no choice has seen. Each row undoes one choice:
 
 * the brain is told the corridor's heading (undone: Example 2 read literally, no heading);
-* the teacher keeps 0.1 m (0.15 m or 0.2 m instead);
+* the teacher keeps 0.15 m (since stop 41; instead 0.1 m, before, or 0.2 m);
 * the teacher looks at the scan alone (instead: it also yields to where a walker it tracks will
   be in the next second, ``predict=1.0``);
 * an arc that brings the teacher no nearer to anything is safe inside its margin (undone: the
@@ -73,11 +73,11 @@ def chosen():
     return presets.crowd_teacher()
 
 
+def narrow():
+    return replace(presets.crowd_teacher(), margin=0.1)
+
+
 def wide():
-    return replace(presets.crowd_teacher(), margin=0.15)
-
-
-def wider():
     return replace(presets.crowd_teacher(), margin=0.2)
 
 
@@ -104,8 +104,8 @@ class Row(NamedTuple):
 VARIANTS = {
     "as the experiment teaches": Row(gated=True),
     "brain not told the heading": Row(give_heading=False),
-    "teacher keeps 0.15 m": Row(wide, gated=True),
-    "teacher keeps 0.2 m": Row(wider, gated=True),
+    "teacher keeps 0.1 m (until stop 41)": Row(narrow, gated=True),
+    "teacher keeps 0.2 m": Row(wide, gated=True),
     "teacher yields to tracked walkers (1 s)": Row(tracking),
     "plain oracle teaches": Row(plain),
     "brain senses nearness 1/r": Row(nearness=1.0),

@@ -84,13 +84,18 @@ def goal_teacher(robot: RobotSpec | None = None) -> Oracle:
 
 def crowd_teacher(robot: RobotSpec | None = None, predict: float = 0.0) -> YieldingTeacher:
     """The teacher among walking people (a fresh one per run: it remembers its scans). It keeps
-    0.1 m, because between the crowd's two lanes Dav has 0.2 m a side, and leaves a person who
-    stopped beside it; with ``predict`` > 0 it also yields to where a walker it tracks will be
-    in the next ``predict`` seconds. The crowd's tuning split chose 0 for teaching: its people
+    0.15 m, under the 0.2 m a side Dav has between the crowd's two lanes (the tuning split's
+    choice over 0.1 and 0.2 m: the brain it teaches collides least alone), and leaves a person
+    who stopped beside it; with ``predict`` > 0 it also yields to where a walker it tracks will
+    be in the next ``predict`` seconds. The crowd's tuning split chose 0 for teaching: its people
     wait for the robot, and yields to a motion that a brain seeing one scan cannot see taught
     it stops that it kept (``bench/crowd_settings.py``)."""
     return YieldingTeacher(
-        robot or RobotSpec.dav(), margin=0.1, tolerance_v=0.15, tolerance_omega=0.2, predict=predict
+        robot or RobotSpec.dav(),
+        margin=0.15,
+        tolerance_v=0.15,
+        tolerance_omega=0.2,
+        predict=predict,
     )
 
 
