@@ -156,7 +156,7 @@ def main() -> None:
     starts = at.free_starts(world, 40, Context("starts", False, TUNING_SEED, Path()).rng(7))
     ctx = Context("attention-levers", False, seed, Path("results/bench"))
     teacher = at.attention_teacher()
-    narrow = replace(teacher, margin=0.2)
+    narrow, wide = replace(teacher, margin=0.2), replace(teacher, margin=0.5)
     afresh = replace(teacher, keep_turning=False)
     leaving = replace(teacher, no_nearer=True)
     left_first = replace(teacher, turn_left_first=True)
@@ -165,7 +165,7 @@ def main() -> None:
         "turning afresh": afresh,
         "also leaving no nearer": leaving,
         "turning left first": left_first,
-        "keeping 0.5 m": replace(teacher, margin=0.5),
+        "keeping 0.5 m": wide,
     }
     rows = {
         f"scripted teacher {name}": wander(world, starts, brain=None, controller=driver)
@@ -176,7 +176,7 @@ def main() -> None:
         "as the experiment teaches it": {},
         "statistics never held": {"kind": DriftingBrain},
         "teacher keeps 0.2 m": {"teacher": narrow},
-        "teacher keeps 0.5 m": {"teacher": replace(teacher, margin=0.5)},
+        "teacher keeps 0.5 m": {"teacher": wide},
         "teacher turns to the open side afresh": {"teacher": afresh},
         "velocity weighted 1": {"velocity_weight": 1.0},
         "velocity weighted 0.1": {"velocity_weight": 0.1},

@@ -23,12 +23,14 @@ For the teachers the rows also give their own runs (driving, not teaching). The 
 as the experiment teaches (and the one taught three times the thesis's count) also drives
 behind the motor gate's innate veto (:class:`~dav.nav.guard.Guard`), at its defaults (1 s,
 0.05 m) and at a shorter horizon and a wider margin, and alone with a caution in the
-unfamiliar at BARN's distance (:class:`~dav.nav.caution.Caution`, 0.6). Reports collisions (in
+unfamiliar at BARN's distance (:class:`~dav.nav.caution.Caution`, 0.6). ``--teachers N``
+instead drives only the teachers (the experiment's and the one keeping 0.1 m, each with and
+without tracking walkers) at N simulator seeds from 200, teaching nothing. Reports collisions (in
 all and by seed), passes and the longest stop over the seeds. About 15 minutes on two cores
 (timed when the experiment taught 4,655 corrections); ``--seeds``, ``--minutes`` and
 ``--rows`` run more seeds, longer drives or some rows only.
 
-    python bench/crowd_settings.py [--seeds 5] [--minutes 30] [--rows NAME ...]
+    python bench/crowd_settings.py [--seeds 5] [--minutes 30] [--rows NAME ... | --teachers N]
 """
 
 from __future__ import annotations
@@ -83,6 +85,19 @@ def wide():
 
 def tracking():
     return presets.crowd_teacher(predict=1.0)
+
+
+TEACHERS = {  # name: the teacher, for --teachers
+    "the experiment's teacher": chosen,
+    "keeping 0.1 m (until stop 41)": narrow,
+    "the experiment's teacher, tracking walkers (1 s)": tracking,
+    "keeping 0.1 m, tracking walkers (1 s)": lambda: replace(tracking(), margin=0.1),
+}
+
+
+def teacher_job(args) -> tuple:
+    name, seed, minutes = args
+    return tuning_drive(None, TEACHERS[name](), seed, minutes)
 
 
 def plain():
@@ -191,7 +206,19 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=3, help="teaching seeds from 100")
     parser.add_argument("--minutes", type=float, default=10.0, help="simulated minutes a drive")
     parser.add_argument("--rows", nargs="+", choices=list(VARIANTS), default=list(VARIANTS))
+    parser.add_argument("--teachers", type=int, default=0, help="only the teachers, N seeds")
     args = parser.parse_args()
+    if args.teachers:
+        jobs = [(n, s, args.minutes) for n in TEACHERS for s in range(200, 200 + args.teachers)]
+        with Pool(2) as pool:
+            results = pool.map(teacher_job, jobs)
+        rows = {
+            name: summary([r for (n, _, _), r in zip(jobs, results, strict=True) if n == name])
+            for name in TEACHERS
+        }
+        title = f"the crowd's teachers alone in {TUNING_WORLD}, {args.minutes:g} minutes"
+        report(rows, title, Path("results/bench/crowd_teachers.json"))
+        return
     seeds = range(FIRST_SEED, FIRST_SEED + args.seeds)
     rows = {}
     jobs = [(name, seed, args.minutes) for name in args.rows for seed in seeds]

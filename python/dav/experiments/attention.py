@@ -4,18 +4,20 @@ Three IHDR trees learn at once from the same teacher on the 16 scenes of ``scena
 sees the post-attentional scan (eqs. 5.3-5.5), one the scan clipped at the attention threshold T
 (every reading beyond T reads T: what attention does to far readings, without its near-reading
 emphasis), one the raw scan, all three the scan widened (``WIDEN``). The attentive tree drives
-from each scene's start towards its goal and the teacher, steering along the planner's heading,
-imposes an action whenever the tree's is wrong: each sample is an imposed, labelled action, as
-in the thesis. Then: a 10-bin leave-one-out error of each tree's outputs (Table 5.2), and runs
-in ``corridor-obstacles`` (a world never seen in training) from random starts anywhere in its
-corridors with any heading, and from starts near the centreline facing along it; a run succeeds
-when it lasts 3 minutes without a collision and covers at least 0.3 m/s on average (the thesis's
-robot "runs continually": one that stops or spins does not succeed) (Table 5.3), the teacher
-itself driving the same starts for reference, with a 10-minute run plotted for each tree (Fig.
-5.9). The brains are saved in the output folder.
+from each scene's start towards its goal and the teacher (:func:`attention_teacher`, keeping
+``BERTH``), steering along the planner's heading, imposes an action whenever the tree's is
+wrong: each sample is an imposed, labelled action, as in the thesis. Then: a 10-bin
+leave-one-out error of each tree's outputs (Table 5.2), and runs in ``corridor-obstacles`` (a
+world never seen in training) from random starts anywhere in its corridors with any heading,
+and from starts near the centreline facing along it; a run succeeds when it lasts 3 minutes
+without a collision and covers at least 0.3 m/s on average (the thesis's robot "runs
+continually": one that stops or spins does not succeed) (Table 5.3), the teacher itself driving
+the same starts for reference, with a 10-minute run plotted for each tree (Fig. 5.9). The
+brains are saved in the output folder.
 
-The settings were chosen on the tuning split (``bench/attention_levers.py``: teaching seed
-1000 and its own starts); the experiment reports seeds 0, 1, ... that no choice has seen.
+The settings were chosen on the tuning split (``bench/attention_levers.py``: teaching seeds
+from 1000, the starts of seed 1000, three corridor worlds of our own); the experiment reports
+seeds 0, 1, ... in ``corridor-obstacles``, which no choice has seen.
 """
 
 from __future__ import annotations
