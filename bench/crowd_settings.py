@@ -17,15 +17,18 @@ the 30 m ``crowd`` corridor, which no choice has seen. Each row undoes one choic
   it, as BARN's and the attention experiment's brains do);
 * it is taught 9,310 corrections, twice the thesis's count (instead: the thesis's 4,655, or
   three or four times it);
-* the teacher's stands are held, not learned (undone: learned as its other actions).
+* the teacher's stands are held, not learned (undone: learned as its other actions);
+* boxed in, the teacher turns its way out after standing 1 s (since stop 42; undone: it
+  stands for ever, as long as the people who wait for it).
 
 For the teachers the rows also give their own runs (driving, not teaching). The brain taught
 as the experiment teaches (and the one taught three times the thesis's count) also drives
 behind the motor gate's innate veto (:class:`~dav.nav.guard.Guard`), at its defaults (1 s,
 0.05 m) and at a shorter horizon and a wider margin, and alone with a caution in the
 unfamiliar at BARN's distance (:class:`~dav.nav.caution.Caution`, 0.6). ``--teachers N``
-instead drives only the teachers (the experiment's and the one keeping 0.1 m, each with and
-without tracking walkers) at N simulator seeds from 200, teaching nothing. Reports collisions (in
+instead drives only the teachers (the experiment's, the one keeping 0.1 m and the one that
+stands for ever, each with and without tracking walkers) at N simulator seeds from 200,
+teaching nothing. Reports collisions (in
 all and by seed), passes and the longest stop over the seeds. About 15 minutes on two cores
 (timed when the experiment taught 4,655 corrections); ``--seeds``, ``--minutes`` and
 ``--rows`` run more seeds, longer drives or some rows only.
@@ -87,11 +90,17 @@ def tracking():
     return presets.crowd_teacher(predict=1.0)
 
 
+def waiting():
+    return presets.crowd_teacher(patience=None)
+
+
 TEACHERS = {  # name: the teacher, for --teachers
     "the experiment's teacher": chosen,
     "keeping 0.1 m (until stop 41)": narrow,
     "the experiment's teacher, tracking walkers (1 s)": tracking,
     "keeping 0.1 m, tracking walkers (1 s)": lambda: replace(tracking(), margin=0.1),
+    "standing for ever (until stop 42)": waiting,
+    "standing for ever, tracking walkers (1 s)": lambda: replace(tracking(), patience=None),
 }
 
 
@@ -129,6 +138,7 @@ VARIANTS = {
     "taught three times the thesis's corrections": Row(samples=3 * THESIS_SAMPLES, gated=True),
     "taught four times the thesis's corrections": Row(samples=4 * THESIS_SAMPLES),
     "the teacher's stands learned too (before)": Row(learns_stands=True),
+    "teacher stands for ever (until stop 42)": Row(waiting, gated=True),
 }
 
 

@@ -5,9 +5,14 @@ import math
 import numpy as np
 import pytest
 
+from dav.experiments.crowd import Watch, corridor_route
+from dav.nav import presets
+from dav.nav.drive import drive
 from dav.nav.oracle import Oracle
 from dav.nav.tracking import MovingClusters
 from dav.nav.yielding import YieldingTeacher
+from dav.world.model import Person, World
+from dav.world.sim import Simulator
 
 BEARINGS = np.linspace(-math.pi / 2, math.pi / 2, 361)
 MAX = 30.0
@@ -106,3 +111,55 @@ def test_beside_a_person_nearer_than_its_margin_it_moves_away_rather_than_waits(
     assert oracle.action(ranges, BEARINGS, MAX, 0.0)[0] == 0.0  # it waits
     v, w = YieldingTeacher(margin=0.1, turn_to_heading=False).action(ranges, BEARINGS, MAX, 0.0)
     assert v > 0 and w >= 0  # away from the person, or straight on
+
+
+def test_boxed_in_it_stands_its_patience_then_turns_the_way_that_stays_clear_longer():
+    # A person 0.05 m ahead of the front (at 0.65 m), 0.15 m to the left of the nose: its
+    # nearest point, 0.417 m from the centre, lies inside the 0.495 m the corners sweep. The
+    # front edge's point at that distance sits 33 degrees off the nose and the person's
+    # nearest at 13 degrees: a turn right meets them after 20 degrees, 0.35 s from rest
+    # (pi/2 rad/s reached at 2 pi rad/s^2 after 0.25 s), a turn left after 46, 0.63 s.
+    ranges = scan([(0.65, 0.15, 0.25)])
+    waits = YieldingTeacher(margin=0.15)
+    assert all(not waits.action(ranges, BEARINGS, MAX, 0.0).any() for _ in range(50))
+    patient = YieldingTeacher(margin=0.15, patience=1.0)
+    actions = [patient.action(ranges, BEARINGS, MAX, 0.0) for _ in range(12)]
+    assert all(not a.any() for a in actions[:9])  # the cycles of its first second
+    assert actions[9] == pytest.approx([0.0, patient.omega_max])  # left: clear for 0.6 s
+    # A turn that touches sooner than turn_free is not taken: it goes on standing.
+    picky = YieldingTeacher(margin=0.15, patience=1.0, turn_free=0.8)
+    assert all(not picky.action(ranges, BEARINGS, MAX, 0.0).any() for _ in range(20))
+
+
+def test_a_person_and_the_robot_who_wait_for_each_other_part_within_seconds():
+    # The robot's left side 0.07 m from a person in the left lane who walks its way and waits
+    # for it: every arc forward comes nearer to them and either turn on the spot sweeps into
+    # them (a stand of 7.6 s on the crowd's tuning corridor, seed 219).
+    walls = [[[0, 0], [10, 0]], [[0, 3], [10, 3]], [[0, 0], [0, 3]], [[10, 0], [10, 3]]]
+    person = Person(path=np.array([[2.0, 2.3], [8.0, 2.3]]), speed=0.6)
+    world = World("meet", (10.0, 3.0), tuple(np.array(w, float) for w in walls), people=(person,))
+    stops = {}
+    for patience in (None, 1.0):
+        sim = Simulator(world, seed=1, start=(1.78, 1.63, 0.08))
+        watch = Watch(sim)
+        teacher = presets.crowd_teacher(patience=patience)
+        r = drive(
+            sim,
+            None,
+            controller=teacher,
+            route=corridor_route(world),
+            seconds=20,
+            stop_on_collision=False,
+            on_cycle=watch,
+        )
+        stops[patience] = (watch.longest, r.collisions, r.path_length)
+    assert stops[None][0] == pytest.approx(20.0) and stops[None][2] < 0.01  # for ever
+    longest, collisions, path = stops[1.0]
+    assert longest < 1.5 and collisions == 0 and path > 5.0
+
+
+def test_patience_and_turn_free_must_be_times():
+    with pytest.raises(ValueError, match="patience"):
+        YieldingTeacher(patience=-1.0)
+    with pytest.raises(ValueError, match="turn_free"):
+        YieldingTeacher(turn_free=0.0)

@@ -129,6 +129,10 @@ class Oracle:
         clutter (thesis 5.6) and a turn towards the heading allow, the best by turn, speed
         and clearance; else a turn on the spot."""
         pts = self._points(ranges, bearings, max_range, velocity)
+        return self._decide(pts, ranges, bearings, heading, velocity, extra)
+
+    def _decide(self, pts, ranges, bearings, heading, velocity, extra=None):
+        """:meth:`_choose` for the points ``pts`` its arcs must keep clear of."""
         least = self._least(pts, velocity)
         action, safe = self._core.choose(
             pts,

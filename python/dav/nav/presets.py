@@ -24,6 +24,9 @@ VELOCITY_WEIGHT = 0.2
 # Prototypes a leaf of a navigator's tree holds before it splits (IHDR's n_f); smaller leaves
 # drive worse (bench/barn_tuning.py).
 LEAF_SIZE = 32
+# s the crowd's teacher stands boxed in among people who wait for it before it turns its way
+# out: "within seconds" (issue 13), set before any run and not tuned.
+PATIENCE = 1.0
 PLANNER_COSTS = CostWeights(beta=1.0, delta=0.05)  # eqs. 5.12-5.13: length and repulsion
 
 
@@ -82,20 +85,24 @@ def goal_teacher(robot: RobotSpec | None = None) -> Oracle:
     return Oracle(robot or RobotSpec.dav(), tolerance_v=0.15, tolerance_omega=0.2)
 
 
-def crowd_teacher(robot: RobotSpec | None = None, predict: float = 0.0) -> YieldingTeacher:
+def crowd_teacher(
+    robot: RobotSpec | None = None, predict: float = 0.0, patience: float | None = PATIENCE
+) -> YieldingTeacher:
     """The teacher among walking people (a fresh one per run: it remembers its scans). It keeps
     0.15 m, under the 0.2 m a side Dav has between the crowd's two lanes (the tuning split's
     choice over 0.1 and 0.2 m: the brain it teaches collides least alone), and leaves a person
     who stopped beside it; with ``predict`` > 0 it also yields to where a walker it tracks will
     be in the next ``predict`` seconds. The crowd's tuning split chose 0 for teaching: its people
     wait for the robot, and yields to a motion that a brain seeing one scan cannot see taught
-    it stops that it kept (``bench/crowd_settings.py``)."""
+    it stops that it kept (``bench/crowd_settings.py``). Boxed in among people who wait for it,
+    it turns after ``patience`` seconds (None: it waits with them for ever)."""
     return YieldingTeacher(
         robot or RobotSpec.dav(),
         margin=0.15,
         tolerance_v=0.15,
         tolerance_omega=0.2,
         predict=predict,
+        patience=patience,
     )
 
 
