@@ -5,8 +5,9 @@ autonomous" (5.5.2). The global guidance here is the corridor's direction of tra
 heading along its centreline that turns back at each end (:func:`corridor_route`), told to the
 teacher and, in its context, to the brain. The brain (attention at T, nearest-prototype leaves,
 :func:`~dav.nav.presets.new_brain`) is taught by the teacher of walking people
-(:func:`~dav.nav.presets.crowd_teacher`, which leaves a person who stopped beside it; its
-tracking of walkers, to yield to them, is off for teaching, as the tuning split chose) in the
+(:func:`~dav.nav.presets.crowd_teacher`, which leaves a person who stopped beside it and,
+boxed in among people who wait for it, turns its way out after a second; its tracking of
+walkers, to yield to them, is off for teaching, as the tuning split chose) in the
 crowd's own teaching and tuning corridor, ``tuning-crowd`` (24 m, six other walkers), until it
 has 9,310 corrections, twice the thesis's Dav's 4,655, as the tuning split chose (2,000 with
 ``--quick``); the teacher's stands are executed and not learned (as BARN's: a
