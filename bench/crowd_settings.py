@@ -30,7 +30,8 @@ instead drives only the teachers (the experiment's, the one keeping 0.1 m and th
 stands for ever, each with and without tracking walkers) at N simulator seeds from 200,
 teaching nothing. Reports collisions (in
 all and by seed), passes and the longest stop over the seeds. About 15 minutes on two cores
-(timed when the experiment taught 4,655 corrections); ``--seeds``, ``--minutes`` and
+(timed when the experiment taught 4,655 corrections; ``--teachers 50 --minutes 30``, the
+stop-42 table of the crowd's page, about 20); ``--seeds``, ``--minutes`` and
 ``--rows`` run more seeds, longer drives or some rows only.
 
     python bench/crowd_settings.py [--seeds 5] [--minutes 30] [--rows NAME ... | --teachers N]
