@@ -19,8 +19,9 @@ only the brain taught as the experiment teaches, driven behind the veto as the e
 drives it (the passing arc nearest to the brain's when no primed action passes) and with each
 choice undone (a stop instead, other horizons and margins; about 8 minutes, one core). With
 ``--cautions`` it drives that brain alone (driver ``cautious``) under each caution of CAUTIONS
-(its distance, and whether the speed is cut where the nearest neighbours turn both ways) and
-without one, 6 runs a world (about 20 minutes on two cores). With ``--widenings`` it teaches a
+(its distance, and whether the speed is cut where the nearest neighbours turn both ways; the
+rows named "widened", since stop 42, move each of the experiment's caution settings in turn)
+and without one, 6 runs a world (about 20 minutes on two cores; ``--rows widened`` about 4). With ``--widenings`` it teaches a
 brain for each width of WIDENINGS (the scan eroded over that many beams either side,
 ``Brain(widen=...)``) and drives it alone, behind the veto and cautious at each distance of
 WIDENED_CAUTIONS, 6 runs a world (about 25 minutes on two cores).
@@ -150,6 +151,16 @@ CAUTIONS = {  # name: the caution (None: the brain alone, as taught)
     ),
     "cautious beyond 0.8, halved where 5 turn both ways": Caution(distance=0.8, neighbours=5),
     "cautious beyond 0.8, halved where 7 turn both ways": Caution(distance=0.8, neighbours=7),
+    # the widened brain's caution (stop 35's distance) with each of its other settings moved
+    "widened: the experiment's, beyond 0.4, halved where 5 turn both ways": barn.BARN_CAUTION,
+    "widened: 30 % kept where 5 turn both ways": replace(barn.BARN_CAUTION, torn=0.3),
+    "widened: 70 % kept where 5 turn both ways": replace(barn.BARN_CAUTION, torn=0.7),
+    "widened: halved where 3 turn both ways": replace(barn.BARN_CAUTION, neighbours=3),
+    "widened: halved where 7 turn both ways": replace(barn.BARN_CAUTION, neighbours=7),
+    "widened: slowest 10 % of the taught speed (20 %)": replace(barn.BARN_CAUTION, slowest=0.1),
+    "widened: slowest 30 % of the taught speed": replace(barn.BARN_CAUTION, slowest=0.3),
+    "widened: beyond 0.35": replace(barn.BARN_CAUTION, distance=0.35),
+    "widened: beyond 0.45": replace(barn.BARN_CAUTION, distance=0.45),
 }
 CAUTION_RUNS = 6  # the rows differ by a few runs in 50: more runs a world
 
