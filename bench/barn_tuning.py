@@ -21,10 +21,10 @@ choice undone (a stop instead, other horizons and margins; about 8 minutes, one 
 ``--cautions`` it drives that brain alone (driver ``cautious``) under each caution of CAUTIONS
 (its distance, and whether the speed is cut where the nearest neighbours turn both ways; the
 rows named "widened", since stop 42, move each of the experiment's caution settings in turn)
-and without one, 6 runs a world (about 20 minutes on two cores; ``--rows widened`` about 4). With ``--widenings`` it teaches a
-brain for each width of WIDENINGS (the scan eroded over that many beams either side,
-``Brain(widen=...)``) and drives it alone, behind the veto and cautious at each distance of
-WIDENED_CAUTIONS, 6 runs a world (about 25 minutes on two cores).
+and without one, 6 runs a world (about 20 minutes on two cores; ``--rows widened`` about 4).
+With ``--widenings`` it teaches a brain for each width of WIDENINGS (the scan eroded over that
+many beams either side, ``Brain(widen=...)``) and drives it alone, behind the veto and
+cautious at each distance of WIDENED_CAUTIONS, 6 runs a world (about 25 minutes on two cores).
 With ``--collisions`` it drives the brain taught as the experiment teaches alone and
 cautious, 6 runs a world, reports their success, collision and score, and tells of each
 collision what the robot was doing (its executed speed and turn), which part of its footprint
