@@ -27,6 +27,9 @@ LEAF_SIZE = 32
 # s the crowd's teacher stands boxed in among people who wait for it before it turns its way
 # out: "within seconds" (issue 13), set before any run and not tuned.
 PATIENCE = 1.0
+# How near the brain's own action must be to a chapter-5 teacher's to be let through: m/s and
+# rad/s (the Oracle's defaults are 0.25 and 0.35).
+LETS_THROUGH = {"tolerance_v": 0.15, "tolerance_omega": 0.2}
 PLANNER_COSTS = CostWeights(beta=1.0, delta=0.05)  # eqs. 5.12-5.13: length and repulsion
 
 
@@ -71,18 +74,17 @@ def avoidance_teacher(robot: RobotSpec | None = None) -> Oracle:
     the spot, and so does the tree it teaches: ``bench/attention_levers.py``)."""
     return Oracle(
         robot or RobotSpec.dav(),
-        tolerance_v=0.15,
-        tolerance_omega=0.2,
         margin=0.5,
         turn_to_heading=False,
         keep_turning=True,
+        **LETS_THROUGH,
     )
 
 
 def goal_teacher(robot: RobotSpec | None = None) -> Oracle:
     """The teacher of goal-directed driving: it keeps the oracle's 0.2 m, because goals lie
     near obstacles (Fig. 5.11) and a brain taught to keep 0.5 m stalls short of them."""
-    return Oracle(robot or RobotSpec.dav(), tolerance_v=0.15, tolerance_omega=0.2)
+    return Oracle(robot or RobotSpec.dav(), **LETS_THROUGH)
 
 
 def crowd_teacher(
@@ -97,12 +99,7 @@ def crowd_teacher(
     it stops that it kept (``bench/crowd_settings.py``). Boxed in among people who wait for it,
     it turns after ``patience`` seconds (None: it waits with them for ever)."""
     return YieldingTeacher(
-        robot or RobotSpec.dav(),
-        margin=0.15,
-        tolerance_v=0.15,
-        tolerance_omega=0.2,
-        predict=predict,
-        patience=patience,
+        robot or RobotSpec.dav(), margin=0.15, predict=predict, patience=patience, **LETS_THROUGH
     )
 
 
