@@ -236,6 +236,8 @@ def test_experiment_barn_quick(tmp_path):
     # the brain alone, taught on 12 worlds, collides in three of the five).
     assert m["oracle_collision"] == 0 and m["oracle_success"] >= 0.6
     assert m["guarded_collision"] == 0 and m["guarded_success"] >= m["learned_success"]
+    # That took vetoes (the brain alone collided), yet the brain's own action drove most cycles.
+    assert 0 < m["guarded_vetoed"] < 0.25
     assert m["teaching_wall_seconds"] > 0 and m["guarded_wall_seconds"] > 0
     # Nearly all the teacher imposed was driving: it holds the robot only where it stands
     # boxed in, and it leaves a place nearer than its margin instead of standing there.

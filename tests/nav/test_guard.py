@@ -33,24 +33,24 @@ def test_a_fast_action_into_a_wall_gives_way_to_a_slower_primed_one():
     # poses every 0.2 s put the centre 0.6 m on after 1 s, through the wall; (0.3, 0) 0.28 m,
     # 0.17 m short of it.
     ranges = scan_of(wall_ahead(0.8))
-    action, vetoed = Guard().release([(1.0, 0.0), (0.3, 0.0)], ranges, BEARINGS, MAX, (0, 0))
-    assert vetoed
+    action, veto = Guard().release([(1.0, 0.0), (0.3, 0.0)], ranges, BEARINGS, MAX, (0, 0))
+    assert veto == "primed"
     np.testing.assert_array_equal(action, [0.3, 0.0])
-    action, vetoed = Guard().release([(0.3, 0.0), (1.0, 0.0)], ranges, BEARINGS, MAX, (0, 0))
-    assert not vetoed
+    action, veto = Guard().release([(0.3, 0.0), (1.0, 0.0)], ranges, BEARINGS, MAX, (0, 0))
+    assert veto is None
     np.testing.assert_array_equal(action, [0.3, 0.0])
 
 
 def test_with_no_primed_action_clear_it_turns_on_the_spot_or_stops():
     # 0.6 m to the wall: turning in place sweeps the corners to 0.495 m, 0.105 m short of it.
     ranges = scan_of(wall_ahead(0.6))
-    action, vetoed = Guard().release([(0.5, 1.0)], ranges, BEARINGS, MAX, (0, 0))
-    assert vetoed
+    action, veto = Guard().release([(0.5, 1.0)], ranges, BEARINGS, MAX, (0, 0))
+    assert veto == "turn"
     np.testing.assert_array_equal(action, [0.0, 1.0])
     # 0.45 m: the corners would reach it; no turn is clear, so it stops.
     ranges = scan_of(wall_ahead(0.45))
-    action, vetoed = Guard().release([(0.5, 1.0)], ranges, BEARINGS, MAX, (0, 0))
-    assert vetoed
+    action, veto = Guard().release([(0.5, 1.0)], ranges, BEARINGS, MAX, (0, 0))
+    assert veto == "stop"
     np.testing.assert_array_equal(action, [0.0, 0.0])
 
 
@@ -59,10 +59,10 @@ def test_inside_the_margin_it_may_leave_but_not_come_nearer():
     # straight comes no nearer and is released; turning left into them is not.
     person = [(x, 0.37) for x in np.linspace(-0.1, 0.1, 9)]
     ranges = scan_of(person)
-    action, vetoed = Guard().release([(0.3, 0.0)], ranges, BEARINGS, MAX, (0, 0))
-    assert not vetoed
-    action, vetoed = Guard().release([(0.3, 1.0)], ranges, BEARINGS, MAX, (0, 0))
-    assert vetoed
+    action, veto = Guard().release([(0.3, 0.0)], ranges, BEARINGS, MAX, (0, 0))
+    assert veto is None
+    action, veto = Guard().release([(0.3, 1.0)], ranges, BEARINGS, MAX, (0, 0))
+    assert veto == "stop"
     assert action[0] == 0.0 and action[1] <= 0.0  # a stop (turning in place sweeps into them)
 
 
@@ -81,16 +81,15 @@ def test_nearest_takes_the_only_arc_that_passes_where_the_stop_would_stand():
     # primed context's stand or for want of one.
     ranges = dead_end(0.68)
     for wanted in ([(1.0, 0.5), (0.0, 0.0)], [(0.5, -1.0)], [(0.25, 1.5)]):
-        action, vetoed = Guard(nearest=True).release(wanted, ranges, BEARINGS, MAX, (0, 0))
-        assert vetoed
+        action, veto = Guard(nearest=True).release(wanted, ranges, BEARINGS, MAX, (0, 0))
+        assert veto == "fan"
         np.testing.assert_array_equal(action, [0.25, 0.0])
-        action, _ = Guard().release(wanted, ranges, BEARINGS, MAX, (0, 0))
+        action, veto = Guard().release(wanted, ranges, BEARINGS, MAX, (0, 0))
+        assert veto == "stop"
         np.testing.assert_array_equal(action, [0.0, 0.0])
     # 0.45 m ahead (0.1 m from the front) not even 0.25 m/s keeps 0.05 m: the stop is left.
-    action, vetoed = Guard(nearest=True).release(
-        [(1.0, 0.0)], dead_end(0.45), BEARINGS, MAX, (0, 0)
-    )
-    assert vetoed
+    action, veto = Guard(nearest=True).release([(1.0, 0.0)], dead_end(0.45), BEARINGS, MAX, (0, 0))
+    assert veto == "stop"
     np.testing.assert_array_equal(action, [0.0, 0.0])
 
 

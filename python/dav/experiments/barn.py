@@ -226,8 +226,10 @@ def drive_world(index, driver, brain_path, seed, folder, on_cycle=None):
 
 def one_run(args) -> dict:
     index, run, driver, brain_path, seed, folder = args
-    world, r = drive_world(index, driver, brain_path, seed, folder)
-    return {"world": index, "run": run} | outcome(world, r)
+    vetoes = []  # each cycle's Cycle.veto: what the innate veto released instead, if anything
+    world, r = drive_world(index, driver, brain_path, seed, folder, lambda c: vetoes.append(c.veto))
+    counts = {f"veto_{kind}": vetoes.count(kind) for kind in VETOES}
+    return {"world": index, "run": run, "cycles": len(vetoes)} | counts | outcome(world, r)
 
 
 def outcome(world, r) -> dict:
@@ -306,6 +308,12 @@ def run(ctx: Context) -> Report:
                 )
             times = [r["time"] for r in results if r["success"]]
             metrics[f"{driver}_time"] = float(np.mean(times)) if times else float("nan")
+            if driver == "guarded":  # how much of its driving was the veto's, not the brain's
+                cycles = sum(r["cycles"] for r in results)
+                for kind in VETOES:
+                    vetoed = sum(r[f"veto_{kind}"] for r in results)
+                    metrics[f"guarded_veto_{kind}"] = vetoed / cycles
+                metrics["guarded_vetoed"] = sum(metrics[f"guarded_veto_{k}"] for k in VETOES)
             metrics[f"{driver}_wall_seconds"] = time.perf_counter() - clock
     metrics["worlds"], metrics["runs_per_world"] = len(worlds), runs
     metrics["taught_worlds"], metrics["taught_samples"] = len(teaching), brain.samples
@@ -325,6 +333,9 @@ DRIVERS = {
     "oracle": "teacher",
 }
 OUTCOMES = ("success", "collision", "timeout")
+# what the innate veto releases instead of the brain's action (Guard.release): another primed
+# context's action, one's turn on the spot, the fan's nearest passing arc, a stop
+VETOES = ("primed", "turn", "fan", "stop")
 
 
 def per_world_row(results: list[dict]) -> dict:

@@ -64,8 +64,9 @@ class Cycle:
     z: np.ndarray | None  # the post-attentional scan of the context
     scan: np.ndarray  # the raw scan the context was built from
     velocity: tuple[float, float]  # the context's (v, omega) before the action
-    source: str  # who chose it: "person", "teacher", "brain", "controller" or "agent"
+    source: str  # who chose it: "person", "teacher", "brain", "guard", "controller" or "agent"
     primed: list = field(default_factory=list, repr=False)  # primed contexts (with values)
+    veto: str | None = None  # what the guard released instead of the brain's (Guard.release)
 
 
 class Episode:
@@ -185,7 +186,7 @@ class Episode:
         scan = result.scan
         attention = z = None
         primed: list = []
-        source = "brain"
+        source, veto = "brain", None
         if self.controller is not None:
             source = "controller"
             action = self.controller.action(
@@ -207,11 +208,11 @@ class Episode:
                 action = self.caution(action, nearby)
             if guarded:
                 others = [p.y for p in nearby[:GUARDED]]
-                action, vetoed = self.guard.release(
+                action, veto = self.guard.release(
                     [action, *others], scan, laser.bearings, laser.max_range, velocity
                 )
-                self.vetoed += vetoed
-                source = "guard" if vetoed else source
+                self.vetoed += veto is not None
+                source = "guard" if veto is not None else source
         lesson = None
         if imposed is not None and brain is None:
             action, source = np.asarray(imposed, dtype=np.float64), "agent"
@@ -246,7 +247,7 @@ class Episode:
             self.collisions += 1  # a collision is counted once, however long it lasts
         self._touching = result.collision
         self.reached = self.reached or self.at_goal
-        return Cycle(result, action, heading, attention, z, scan, velocity, source, primed)
+        return Cycle(result, action, heading, attention, z, scan, velocity, source, primed, veto)
 
     def summary(self) -> RunResult:
         success = (self.reached or self.at_goal) if self.goal is not None else self.collisions == 0

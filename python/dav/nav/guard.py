@@ -47,9 +47,11 @@ class Guard:
 
     def release(
         self, actions, ranges: np.ndarray, bearings: np.ndarray, max_range: float, velocity
-    ) -> tuple[np.ndarray, bool]:
-        """(the action to execute, whether the first of ``actions`` was vetoed). ``actions``
-        are (v, omega) rows, the brain's retrieved action first; ``velocity`` is the robot's
+    ) -> tuple[np.ndarray, str | None]:
+        """(the action to execute, what replaced the first of ``actions``: None where it was
+        released, else ``"primed"`` for another of ``actions``, ``"turn"`` for one's turn on
+        the spot, ``"fan"`` for the fan's nearest passing arc or ``"stop"``). ``actions`` are
+        (v, omega) rows, the brain's retrieved action first; ``velocity`` is the robot's
         (v, omega) now."""
         wanted = np.asarray(actions, dtype=np.float64).reshape(-1, 2)
         if not len(wanted):
@@ -67,16 +69,19 @@ class Guard:
             return np.flatnonzero((free >= self.horizon) & (clear >= least))
 
         candidates = np.vstack([wanted, turns])
+        kinds = np.array(["primed"] * len(wanted) + ["turn"] * len(turns))
         if self.nearest:  # the stop is the last resort: no other context's stand is released
-            candidates = candidates[np.r_[True, candidates[1:].any(1)]]
+            keep = np.r_[True, candidates[1:].any(1)]
+            candidates, kinds = candidates[keep], kinds[keep]
         safe = passing(candidates)
         if len(safe) and safe[0] == 0:
-            return wanted[0], False
-        if len(safe) or not self.nearest:
-            return (candidates[safe[0]] if len(safe) else np.zeros(2)), True
-        safe = passing(self._fan)
+            return wanted[0], None
+        if len(safe):  # a primed stand, or a straight action's turn, is a stop
+            chosen = candidates[safe[0]]
+            return chosen, str(kinds[safe[0]]) if chosen.any() else "stop"
+        safe = passing(self._fan) if self.nearest else []
         if not len(safe):
-            return np.zeros(2), True
+            return np.zeros(2), "stop"
         lim = self.robot.limits
         off = np.abs(self._fan[safe] - wanted[0]) / (lim.v_max, lim.omega_max)
-        return self._fan[safe[np.argmin(off.sum(1))]], True
+        return self._fan[safe[np.argmin(off.sum(1))]], "fan"
