@@ -20,7 +20,8 @@ drives it (the passing arc nearest to the brain's when no primed action passes) 
 choice undone (a stop instead, other horizons and margins; about 8 minutes, one core). With
 ``--cautions`` it drives that brain alone (driver ``cautious``) under each caution of CAUTIONS
 (its distance, and whether the speed is cut where the nearest neighbours turn both ways; the
-rows named "widened", since stop 42, move each of the experiment's caution settings in turn)
+rows named "widened", since stop 42, move each of the experiment's caution settings in turn;
+those named "mean of 5", since stop 43, measure the unfamiliarity by the 5 nearest)
 and without one, 6 runs a world (about 20 minutes on two cores; ``--rows widened`` about 4).
 With ``--widenings`` it teaches a brain for each width of WIDENINGS (the scan eroded over that
 many beams either side, ``Brain(widen=...)``) and drives it alone, behind the veto and
@@ -138,6 +139,16 @@ GUARDS = {  # name: the veto's (horizon, margin, nearest)
 }
 
 
+@dataclass(frozen=True)
+class MeanCaution(Caution):
+    """A caution whose unfamiliarity is the mean distance of the ``neighbours`` nearest primed
+    contexts (a k-nearest-neighbour novelty score) instead of the nearest's: a lone lesson
+    near the context reads as unfamiliar as the scene around it (stop 43's rows)."""
+
+    def unfamiliarity(self, primed) -> float:
+        return float(np.mean([p.distance for p in primed[: self.neighbours]]))
+
+
 CAUTIONS = {  # name: the caution (None: the brain alone, as taught)
     "alone, no caution": None,
     **{f"cautious beyond {d}": Caution(distance=d) for d in (0.4, 0.5, 0.6, 0.8, 1.0)},
@@ -161,6 +172,11 @@ CAUTIONS = {  # name: the caution (None: the brain alone, as taught)
     "widened: slowest 30 % of the taught speed": replace(barn.BARN_CAUTION, slowest=0.3),
     "widened: beyond 0.35": replace(barn.BARN_CAUTION, distance=0.35),
     "widened: beyond 0.45": replace(barn.BARN_CAUTION, distance=0.45),
+    # the unfamiliarity measured as the mean distance of the 5 nearest (stop 43)
+    **{
+        f"widened, mean of 5 nearest beyond {d}": MeanCaution(distance=d, neighbours=5)
+        for d in (0.45, 0.5, 0.6)
+    },
 }
 CAUTION_RUNS = 6  # the rows differ by a few runs in 50: more runs a world
 

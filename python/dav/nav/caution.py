@@ -51,6 +51,11 @@ class Caution:
         if not 0 < self.torn <= 1:
             raise ValueError(f"a caution's torn must lie in (0, 1], got {self.torn}")
 
+    def unfamiliarity(self, primed: Sequence[PrimedContext]) -> float:
+        """How far the context lies from what was taught: the nearest primed context's
+        distance (the match of eq. 3.2)."""
+        return float(primed[0].distance)
+
     def factor(self, d: float) -> float:
         """The fraction of the taught speed kept at a match ``d`` away."""
         return 1.0 if d <= self.distance else max(self.distance / d, self.slowest)
@@ -62,7 +67,7 @@ class Caution:
     def __call__(self, action: np.ndarray, primed: Sequence[PrimedContext]) -> np.ndarray:
         """``action`` (v, omega) with its speed scaled for its ``primed`` contexts, nearest
         first (at least the ``neighbours`` nearest, when the brain holds that many)."""
-        keep = self.factor(primed[0].distance)
+        keep = self.factor(self.unfamiliarity(primed))
         if self.is_torn([float(p.y[1]) for p in primed[: self.neighbours]]):
             keep *= self.torn
         return np.array([action[0] * keep, action[1]])
