@@ -32,11 +32,15 @@ collision what the robot was doing (its executed speed and turn), which part of 
 was nearest an obstacle, whether the teacher, asked in the last cycle, would have let the
 brain's action through, and whether the teacher would have stood boxed in at any of the last
 LOOK_BACK cycles (about 3 minutes).
+With ``--rehearsals`` (since stop 43) it teaches the experiment's brain and the same brain
+rehearsed once more over the teaching worlds behind the veto, learning each action the veto
+released instead of its own (``teach_on_worlds(rehearsals=1)``), and drives each alone,
+cautious and behind the veto, 6 runs a world (about 5 minutes on two cores).
 ``--seed N`` teaches with seed N instead of 100; ``--rows a,b`` runs only the rows whose names hold
 ``a`` or ``b``.
 
     python bench/barn_tuning.py [--brains | --drivers | --guards | --cautions | --widenings
-                                 | --collisions] [--seed 100] [--rows a,b]
+                                 | --collisions | --rehearsals] [--seed 100] [--rows a,b]
 """
 
 from __future__ import annotations
@@ -80,6 +84,7 @@ class Teaching:
     weights: dict = field(default_factory=dict)  # changes to the context parts' weights
     nearness: float = barn.NEARNESS  # the scan sensed as r^-p (0: the ranges)
     widen: int = barn.WIDEN  # each reading sensed as the nearest of the 2 widen + 1 around it
+    rehearsals: int = 0  # passes more behind the veto, learning what it released (stop 43)
 
 
 BRAINS = {
@@ -108,6 +113,7 @@ BRAINS = {
     "the velocity weighs 0.1 (0.2 in the experiment)": Teaching(weights={"v": 0.1}),
     "the velocity weighs 0.4": Teaching(weights={"v": 0.4}),
     "the scan sensed as the ranges themselves (before)": Teaching(nearness=0.0),
+    "rehearsed once behind the veto, learning what it released": Teaching(rehearsals=1),
     "the scan sensed as 1/r^2 (1/r in the experiment)": Teaching(nearness=2.0),
 }
 TEACHERS = {  # name: (creep_margin, the planner's radius)
@@ -219,7 +225,13 @@ def taught(name: str, tmp: str) -> str:
         widen=how.widen,
     )
     barn.teach_on_worlds(
-        brain, TEACH, passes=how.passes, seed=SEED, stood=how.stood, learns_stands=how.learns_stands
+        brain,
+        TEACH,
+        passes=how.passes,
+        seed=SEED,
+        stood=how.stood,
+        learns_stands=how.learns_stands,
+        rehearsals=how.rehearsals,
     )
     path = str(Path(tmp) / "brain.dav")
     brain.save(path)
@@ -234,6 +246,18 @@ def learned(name: str) -> dict[str, dict]:
             f"{name}, alone": drive_tuning("learned", path),
             f"{name}, behind the veto": drive_tuning("guarded", path),
         }
+
+
+REHEARSED = "rehearsed once behind the veto, learning what it released"
+
+
+def three_drivers(name: str) -> dict[str, dict]:
+    """The brain taught as ``name`` says, alone, cautious and behind the veto, CAUTION_RUNS
+    runs a world (``--rehearsals``)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = taught(name, tmp)
+        drivers = {"learned": "alone", "cautious": "cautious", "guarded": "behind the veto"}
+        return {f"{name}, {d}": drive_tuning(k, path, CAUTION_RUNS) for k, d in drivers.items()}
 
 
 def guarded() -> dict[str, dict]:
@@ -420,7 +444,15 @@ def line(r: dict) -> str:
 def options() -> argparse.Namespace:
     parser = argparse.ArgumentParser(description="BARN's tuning split (see the module docstring)")
     which = parser.add_mutually_exclusive_group()
-    flags = ("--brains", "--drivers", "--guards", "--cautions", "--widenings", "--collisions")
+    flags = (
+        "--brains",
+        "--drivers",
+        "--guards",
+        "--cautions",
+        "--widenings",
+        "--collisions",
+        "--rehearsals",
+    )
     for flag in flags:
         which.add_argument(flag, action="store_true")
     parser.add_argument("--seed", type=int, default=SEED, help="the teaching seed")
@@ -449,6 +481,13 @@ def main() -> None:
             results = pool.map(widened, WIDENINGS, chunksize=1)
         rows = {name: line(r) for out in results for name, r in out.items()}
         report(rows, title, Path(f"results/bench/barn_tuning_widenings-{SEED}.json"))
+        return
+    if args.rehearsals:
+        title = title.replace(f"x {RUNS} runs", f"x {CAUTION_RUNS} runs")
+        with Pool(2, maxtasksperchild=1) as pool:
+            results = pool.map(three_drivers, [next(iter(BRAINS)), REHEARSED], chunksize=1)
+        rows = {name: line(r) for out in results for name, r in out.items()}
+        report(rows, title, Path(f"results/bench/barn_tuning_rehearsals-{SEED}.json"))
         return
     if args.cautions:
         names = [n for n in CAUTIONS if not args.rows or any(w in n for w in args.rows)]

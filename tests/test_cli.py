@@ -260,6 +260,27 @@ def test_barn_teaching_counts_the_teachers_stands_held_apart_from_its_lessons(mo
     assert {tuple(sample[-1]) for sample in brain.early} == {(0.2, 0.0)}
 
 
+def test_a_barn_rehearsal_drives_behind_the_veto_and_learns_only_what_it_released():
+    from dav.experiments import barn
+    from dav.nav import presets
+
+    visits = []
+    brain = barn.teach_on_worlds(
+        presets.goal_brain(nearness=barn.NEARNESS),
+        [1],
+        passes=1,
+        seed=3,
+        rehearsals=1,
+        on_visit=visits.append,
+    )
+    taught, rehearsed = visits
+    assert taught.teacher is not None and taught.guard is None and taught.rehearsed == 0
+    assert rehearsed.teacher is None and rehearsed.guard is barn.BARN_GUARD
+    # the veto acted, and each of its moves (not its stops) became a lesson, nothing else did
+    assert 0 < rehearsed.rehearsed <= rehearsed.vetoed and rehearsed.imposed == 0
+    assert brain.samples == taught.imposed + rehearsed.rehearsed
+
+
 def test_a_barn_run_is_scored_by_the_benchmark_s_formula():
     from types import SimpleNamespace
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from dav.nav.drive import drive
+from dav.nav.drive import Episode, drive
 from dav.nav.guard import Guard
 from dav.nav.navigator import Brain
 from dav.world import parse_world
@@ -123,3 +123,39 @@ def test_a_brain_taught_only_to_drive_on_stops_short_of_the_wall_when_guarded():
     assert runs[False].collisions >= 1
     assert runs[True].collisions == 0
     assert runs[True].trajectory[:, 0].max() > 10.0 - 0.35 - 0.6  # it did drive up to the wall
+
+
+def rehearse_in_the_box(guard: Guard, **episode):
+    """A brain taught only full speed ahead, driven 20 s in BOX behind ``guard`` learning its
+    vetoes: (the episode, the brain, the cycles)."""
+    world = parse_world(BOX, "box.yaml")
+    robot = RobotSpec.dav().with_(laser=Laser(noise_sd=0.0))
+    brain = Brain()
+    sim = Simulator(world, robot=robot, seed=0)
+    for _ in range(5):
+        brain.learn_one(sim.last.scan, (0.0, 0.0), 0.0, (1.0, 0.0))
+    run = Episode(sim, brain, guard=guard, learns_vetoes=True, **episode)
+    return run, brain, [run.cycle() for _ in range(200)]
+
+
+def test_a_rehearsal_learns_what_the_veto_released_and_holds_its_stops():
+    robot = RobotSpec.dav().with_(laser=Laser(noise_sd=0.0))
+    run, brain, cycles = rehearse_in_the_box(Guard(robot, nearest=True), learns_stands=False)
+    moves = [c for c in cycles if c.veto is not None and c.action.any()]
+    assert moves and run.rehearsed == len(moves) and brain.samples == 5 + len(moves)
+    # each lesson is the vetoed cycle's executed action, learned at that cycle's context
+    learned = [(tuple(s[0]), tuple(s[-1])) for s in brain.early[5:]]
+    assert learned == [(tuple(c.scan), tuple(c.action)) for c in moves]
+    assert all(c.veto in {"primed", "turn", "fan"} for c in moves)
+    # the default guard only stops here (every primed action drives into the wall, and its
+    # turn is a stop): nothing learned, unless stands are learned, when every veto is
+    run, brain, cycles = rehearse_in_the_box(Guard(robot), learns_stands=False)
+    assert run.vetoed > 0 and run.rehearsed == 0 and brain.samples == 5
+    run, brain, cycles = rehearse_in_the_box(Guard(robot), learns_stands=True)
+    assert run.rehearsed == run.vetoed > 0 and brain.samples == 5 + run.vetoed
+
+
+def test_a_rehearsal_needs_a_guard():
+    sim = Simulator(parse_world(BOX, "box.yaml"), seed=0)
+    with pytest.raises(ValueError, match="learns the guard's vetoes needs a guard"):
+        Episode(sim, Brain(), learns_vetoes=True)

@@ -153,13 +153,21 @@ def teach_on_worlds(
     on_visit=None,
     stood: float | None = STOOD,
     learns_stands: bool = LEARNS_STANDS,
+    rehearsals: int = 0,
 ) -> Brain:
     """Teaches ``brain`` on each of ``worlds`` in turn, ``passes`` times over (see the module
     docstring); the simulators' seeds are drawn from ``seed``. A visit ends early once the
     robot has stood for ``stood`` seconds (None: never); the teacher's stands are learned only
-    with ``learns_stands``. ``on_visit(episode)`` is called after each visit (progress, and
-    the :class:`~dav.nav.drive.Episode`'s counts)."""
-    for p in range(passes):
+    with ``learns_stands``. Then ``rehearsals`` passes more without the teacher, the brain
+    driving behind the innate veto and learning each action it released instead of its own
+    (``Episode(learns_vetoes=True)``). ``on_visit(episode)`` is called after each visit
+    (progress, and the :class:`~dav.nav.drive.Episode`'s counts)."""
+    for p in range(passes + rehearsals):
+        lessons = (
+            {"teacher": BARN_TEACHER}
+            if p < passes
+            else {"guard": BARN_GUARD, "learns_vetoes": True}
+        )
         for w in worlds:
             world = barn_world(w, folder)
             sim = Simulator(world, seed=seed * 1_000_000 + p * 1000 + w, robot=JACKAL)
@@ -170,8 +178,8 @@ def teach_on_worlds(
                 goal_radius=1.0,
                 planner=laser_planner(world),
                 scope=5.0,
-                teacher=BARN_TEACHER,
                 learns_stands=learns_stands,
+                **lessons,
             )
             visit_scene(run, int(SECONDS / run.dt), standing_for(run, stood))
             if on_visit is not None:

@@ -101,7 +101,10 @@ class Episode:
     ``caution`` (:class:`~dav.nav.caution.Caution`) slows a brain's action by how far its
     context lies from the nearest taught one, and where its nearest disagree on the turn,
     before the guard or a teacher sees it (the experiments give it only to drives without a
-    teacher).
+    teacher). With ``learns_vetoes`` the brain learns each action the guard released instead of
+    its own (a rehearsal: the innate gate's choices become lessons, thesis 3.5.4's learned
+    behaviour overriding the innate one as it matures; its stops held unless
+    ``learns_stands``); ``rehearsed`` counts them.
     """
 
     def __init__(
@@ -124,12 +127,15 @@ class Episode:
         caution: Caution | None = None,
         on_lesson: Callable[..., None] | None = None,
         learns_stands: bool = True,
+        learns_vetoes: bool = False,
         dt: float = 0.1,
     ):
         if brain is not None and controller is not None:
             raise ValueError("an episode is driven by a brain or a controller, not both")
         if teacher is not None and brain is None:
             raise ValueError("a teacher needs a brain to teach")
+        if learns_vetoes and guard is None:
+            raise ValueError("an episode that learns the guard's vetoes needs a guard")
         if planner is not None:
             if goal is None:
                 raise ValueError("a planner needs a goal")
@@ -140,6 +146,7 @@ class Episode:
         self.goal, self.planner, self.route, self.scope = goal, planner, route, scope
         self.sense, self.heading_in_context, self.on_lesson = sense, heading_in_context, on_lesson
         self.learns_stands, self.held = learns_stands, 0
+        self.learns_vetoes, self.rehearsed = learns_vetoes, 0
         self.localizer, self.goal_radius, self.values, self.dt = localizer, goal_radius, values, dt
         self.guard, self.vetoed, self.caution = guard, 0, caution
         self.smoother = HeadingSmoother(10)
@@ -214,6 +221,10 @@ class Episode:
                 self.vetoed += veto is not None
                 source = "guard" if veto is not None else source
         lesson = None
+        rehearsal = self.learns_vetoes and veto is not None
+        if rehearsal and (self.learns_stands or action.any()):
+            brain.learn_one(scan, velocity, heading, action)
+            self.rehearsed += 1
         if imposed is not None and brain is None:
             action, source = np.asarray(imposed, dtype=np.float64), "agent"
         elif imposed is not None:
