@@ -32,10 +32,10 @@ collision what the robot was doing (its executed speed and turn), which part of 
 was nearest an obstacle, whether the teacher, asked in the last cycle, would have let the
 brain's action through, and whether the teacher would have stood boxed in at any of the last
 LOOK_BACK cycles (about 3 minutes).
-With ``--rehearsals`` (since stop 43) it teaches the experiment's brain and the same brain
-rehearsed once more over the teaching worlds behind the veto, learning each action the veto
-released instead of its own (``teach_on_worlds(rehearsals=1)``), and drives each alone,
-cautious and behind the veto, 6 runs a world (about 5 minutes on two cores).
+With ``--rehearsals`` (since stop 43) it teaches the experiment's brain, rehearsed once over
+the teaching worlds behind the veto, learning each action the veto released instead of its
+own (``teach_on_worlds(rehearsals=1)``), and the same brain without the rehearsal, and drives
+each alone, cautious and behind the veto, 6 runs a world (about 5 minutes on two cores).
 ``--seed N`` teaches with seed N instead of 100; ``--rows a,b`` runs only the rows whose names hold
 ``a`` or ``b``.
 
@@ -84,12 +84,13 @@ class Teaching:
     weights: dict = field(default_factory=dict)  # changes to the context parts' weights
     nearness: float = barn.NEARNESS  # the scan sensed as r^-p (0: the ranges)
     widen: int = barn.WIDEN  # each reading sensed as the nearest of the 2 widen + 1 around it
-    rehearsals: int = 0  # passes more behind the veto, learning what it released (stop 43)
+    rehearsals: int = barn.REHEARSALS  # passes behind the veto, learning what it released
 
 
 BRAINS = {
     "as the experiment teaches (T 2 m, 2 passes, a visit ends after 4 s standing, "
-    "stands held not learned, the scan sensed as 1/r, widened 50 beams)": Teaching(),
+    "stands held not learned, the scan sensed as 1/r, widened 50 beams, 1 rehearsal behind "
+    "the veto)": Teaching(),
     "the teacher's stands learned too": Teaching(learns_stands=True),
     "visits run on while the robot stands": Teaching(stood=None),
     "a visit ends after 1 s standing": Teaching(stood=1.0),
@@ -113,7 +114,7 @@ BRAINS = {
     "the velocity weighs 0.1 (0.2 in the experiment)": Teaching(weights={"v": 0.1}),
     "the velocity weighs 0.4": Teaching(weights={"v": 0.4}),
     "the scan sensed as the ranges themselves (before)": Teaching(nearness=0.0),
-    "rehearsed once behind the veto, learning what it released": Teaching(rehearsals=1),
+    "no rehearsal behind the veto (before stop 43)": Teaching(rehearsals=0),
     "the scan sensed as 1/r^2 (1/r in the experiment)": Teaching(nearness=2.0),
 }
 TEACHERS = {  # name: (creep_margin, the planner's radius)
@@ -248,7 +249,7 @@ def learned(name: str) -> dict[str, dict]:
         }
 
 
-REHEARSED = "rehearsed once behind the veto, learning what it released"
+UNREHEARSED = "no rehearsal behind the veto (before stop 43)"
 
 
 def three_drivers(name: str) -> dict[str, dict]:
@@ -485,7 +486,7 @@ def main() -> None:
     if args.rehearsals:
         title = title.replace(f"x {RUNS} runs", f"x {CAUTION_RUNS} runs")
         with Pool(2, maxtasksperchild=1) as pool:
-            results = pool.map(three_drivers, [next(iter(BRAINS)), REHEARSED], chunksize=1)
+            results = pool.map(three_drivers, [next(iter(BRAINS)), UNREHEARSED], chunksize=1)
         rows = {name: line(r) for out in results for name, r in out.items()}
         report(rows, title, Path(f"results/bench/barn_tuning_rehearsals-{SEED}.json"))
         return

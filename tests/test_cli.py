@@ -251,7 +251,7 @@ def test_barn_teaching_counts_the_teachers_stands_held_apart_from_its_lessons(mo
     monkeypatch.setattr(barn, "BARN_TEACHER", Halting())
     counts = []
     brain = barn.teach_on_worlds(
-        presets.goal_brain(), [1], passes=1, seed=0, on_visit=lambda r: counts.append(r)
+        presets.goal_brain(), [1], passes=1, seed=0, rehearsals=0, on_visit=counts.append
     )
     (run,) = counts
     # what held_stands is made of: every stand held and not taught, every creep taught

@@ -27,6 +27,8 @@ while the teacher imposes its action whenever the brain's is unsafe or off the m
 5.4's on-line teaching; in the learning literature, DAgger's states visited by the learner), a
 visit ending at the goal, at a collision, after 100 s or once the robot has stood for 4 s
 (:data:`STOOD`). The teacher's stands are executed but not learned (:data:`LEARNS_STANDS`).
+Then the brain rehearses (:data:`REHEARSALS`): one pass more without the teacher, driving
+behind the innate veto and learning each action the veto released instead of its own.
 Its settings (the brain's attention threshold and reach, the passes over the worlds, the
 standing that ends a visit, whether stands are learned, the veto's fallback, the caution's
 distance, the scan's nearness and widening) were chosen by
@@ -117,6 +119,9 @@ SECONDS = 100.0  # the benchmark's time limit, and a teaching visit's
 # A teaching visit also ends once the robot has stood this long (s): boxed in, the teacher
 # has nothing to teach but standing (bench/barn_tuning.py).
 STOOD = 4.0
+# After the teacher's passes, one more in which the brain drives behind the innate veto and
+# learns each action it released instead of its own (bench/barn_tuning.py --rehearsals).
+REHEARSALS = 1
 # The teacher's stands are held, not taught: where the teacher stands the robot is boxed in,
 # and a brain that learned it stands wherever it comes to rest (bench/barn_tuning.py).
 LEARNS_STANDS = False
@@ -153,7 +158,7 @@ def teach_on_worlds(
     on_visit=None,
     stood: float | None = STOOD,
     learns_stands: bool = LEARNS_STANDS,
-    rehearsals: int = 0,
+    rehearsals: int = REHEARSALS,
 ) -> Brain:
     """Teaches ``brain`` on each of ``worlds`` in turn, ``passes`` times over (see the module
     docstring); the simulators' seeds are drawn from ``seed``. A visit ends early once the
@@ -272,14 +277,16 @@ def run(ctx: Context) -> Report:
     clock = time.perf_counter()
     with ctx.progress() as bar:
         task = bar.add_task(
-            f"teaching on {len(teaching)} training worlds, {passes} passes",
-            total=len(teaching) * passes,
+            f"teaching on {len(teaching)} training worlds, {passes} passes"
+            f" and {REHEARSALS} rehearsal behind the veto",
+            total=len(teaching) * (passes + REHEARSALS),
         )
-        held = imposed = 0  # the teacher's stands, held not taught; its lessons
+        held = imposed = rehearsed = 0  # the teacher's stands held, its lessons; the veto's
 
         def visited(run: Episode) -> None:
-            nonlocal held, imposed
+            nonlocal held, imposed, rehearsed
             held, imposed = held + run.held, imposed + run.imposed
+            rehearsed += run.rehearsed
             bar.advance(task)
 
         brain = teach_on_worlds(
@@ -326,6 +333,7 @@ def run(ctx: Context) -> Report:
     metrics["worlds"], metrics["runs_per_world"] = len(worlds), runs
     metrics["taught_worlds"], metrics["taught_samples"] = len(teaching), brain.samples
     metrics["held_stands"] = held / max(held + imposed, 1)  # of the teacher's interventions
+    metrics["rehearsed_samples"] = rehearsed  # of taught_samples, the veto's releases learned
     write_per_world(ctx.out / "per-world.csv", rows)
     notes = {
         f"dwa_{k}": f"published DWA (move_base, Gazebo): {v}" for k, v in PUBLISHED_DWA.items()
