@@ -13,7 +13,8 @@ prototypes instead of 32; a teacher that lets more of the brain's own through, o
 berth with a plan for it; the context's heading or velocity weighed more or less; the scan
 sensed as its ranges or as 1/r^2 instead of its nearness 1/r), the teacher under six creep
 margins and radii, the window under seven rules. Reports success, collision and the 2 OT score.
-About 75 minutes on two cores; ``--brains`` runs only the navigator's rows (about 65 minutes),
+About 75 minutes on two cores (timed before the brains rehearsed, stop 43); ``--brains``
+runs only the navigator's rows (about 65 minutes),
 ``--drivers`` only the teacher's and the window's (about 8 minutes). With ``--guards`` it runs
 only the brain taught as the experiment teaches, driven behind the veto as the experiment
 drives it (the passing arc nearest to the brain's when no primed action passes) and with each

@@ -6,6 +6,7 @@ import pytest
 from dav.nav.drive import Episode, drive
 from dav.nav.guard import Guard
 from dav.nav.navigator import Brain
+from dav.nav.oracle import Oracle
 from dav.world import parse_world
 from dav.world.laser import Laser
 from dav.world.robot import RobotSpec
@@ -140,9 +141,15 @@ def rehearse_in_the_box(guard: Guard, **episode):
 
 def test_a_rehearsal_learns_what_the_veto_released_and_holds_its_stops():
     robot = RobotSpec.dav().with_(laser=Laser(noise_sd=0.0))
-    run, brain, cycles = rehearse_in_the_box(Guard(robot, nearest=True), learns_stands=False)
+    told = []  # what on_lesson hears, as other brains learning the same would
+    run, brain, cycles = rehearse_in_the_box(
+        Guard(robot, nearest=True),
+        learns_stands=False,
+        on_lesson=lambda *lesson: told.append(lesson),
+    )
     moves = [c for c in cycles if c.veto is not None and c.action.any()]
     assert moves and run.rehearsed == len(moves) and brain.samples == 5 + len(moves)
+    assert [tuple(lesson[-1]) for lesson in told] == [tuple(c.action) for c in moves]
     # each lesson is the vetoed cycle's executed action, learned at that cycle's context
     learned = [(tuple(s[0]), tuple(s[-1])) for s in brain.early[5:]]
     assert learned == [(tuple(c.scan), tuple(c.action)) for c in moves]
@@ -157,5 +164,7 @@ def test_a_rehearsal_learns_what_the_veto_released_and_holds_its_stops():
 
 def test_a_rehearsal_needs_a_guard():
     sim = Simulator(parse_world(BOX, "box.yaml"), seed=0)
-    with pytest.raises(ValueError, match="learns the guard's vetoes needs a guard"):
+    with pytest.raises(ValueError, match="learns the guard's vetoes needs a guard, no teacher"):
         Episode(sim, Brain(), learns_vetoes=True)
+    with pytest.raises(ValueError, match="learns the guard's vetoes needs a guard, no teacher"):
+        Episode(sim, Brain(), guard=Guard(), teacher=Oracle(), learns_vetoes=True)

@@ -88,8 +88,9 @@ class Episode:
     (wall following and obstacle avoidance: the brain sees the scan and its velocity, thesis
     4.3.1, Example 1).
 
-    ``on_lesson(scan, velocity, heading, action)`` is called with every lesson (an imposed or
-    a taught action) after the brain has learned it, so that other brains learn the same.
+    ``on_lesson(scan, velocity, heading, action)`` is called with every lesson (an imposed, a
+    taught or a rehearsed action) after the brain has learned it, so that other brains learn
+    the same.
     With ``learns_stands`` false a teacher's stand is executed but not learned (``held``
     counts them): boxed in, the teacher holds the robot, which is no way of driving, and a
     nearest-prototype brain that learned it retrieves it again wherever it comes to rest.
@@ -134,8 +135,8 @@ class Episode:
             raise ValueError("an episode is driven by a brain or a controller, not both")
         if teacher is not None and brain is None:
             raise ValueError("a teacher needs a brain to teach")
-        if learns_vetoes and guard is None:
-            raise ValueError("an episode that learns the guard's vetoes needs a guard")
+        if learns_vetoes and (guard is None or teacher is not None):
+            raise ValueError("an episode that learns the guard's vetoes needs a guard, no teacher")
         if planner is not None:
             if goal is None:
                 raise ValueError("a planner needs a goal")
@@ -221,9 +222,8 @@ class Episode:
                 self.vetoed += veto is not None
                 source = "guard" if veto is not None else source
         lesson = None
-        rehearsal = self.learns_vetoes and veto is not None
-        if rehearsal and (self.learns_stands or action.any()):
-            brain.learn_one(scan, velocity, heading, action)
+        if self.learns_vetoes and veto is not None and (self.learns_stands or action.any()):
+            self._learn(scan, velocity, heading, action)  # a rehearsal: the veto's release
             self.rehearsed += 1
         if imposed is not None and brain is None:
             action, source = np.asarray(imposed, dtype=np.float64), "agent"
@@ -238,9 +238,7 @@ class Episode:
                 action, lesson = lesson, None  # held, not taught
                 self.held += 1
         if lesson is not None:
-            brain.learn_one(scan, velocity, heading, lesson)
-            if self.on_lesson is not None:
-                self.on_lesson(scan, velocity, heading, lesson)
+            self._learn(scan, velocity, heading, lesson)
             self.imposed += 1
             action = lesson
         if action is None:
@@ -259,6 +257,12 @@ class Episode:
         self._touching = result.collision
         self.reached = self.reached or self.at_goal
         return Cycle(result, action, heading, attention, z, scan, velocity, source, primed, veto)
+
+    def _learn(self, scan, velocity, heading, lesson) -> None:
+        """The brain learns ``lesson`` in this cycle's context, and so does ``on_lesson``."""
+        self.brain.learn_one(scan, velocity, heading, lesson)
+        if self.on_lesson is not None:
+            self.on_lesson(scan, velocity, heading, lesson)
 
     def summary(self) -> RunResult:
         success = (self.reached or self.at_goal) if self.goal is not None else self.collisions == 0
